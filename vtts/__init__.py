@@ -1,0 +1,40 @@
+"""vtts: vehicle–track transition dynamics and rail-clip fatigue (global–local method)."""
+
+from vtts.errors import ScenarioError, SimulationError
+from vtts.scenario import (
+    Clip,
+    Contact,
+    Fastener,
+    Fatigue,
+    Material,
+    Output,
+    ProfileIrregularity,
+    Rail,
+    RandomIrregularity,
+    Scenario,
+    Section,
+    Slab,
+    Solver,
+    Traffic,
+    Vehicle,
+)
+
+__all__ = [
+    "Clip",
+    "Contact",
+    "Fastener",
+    "Fatigue",
+    "Material",
+    "Output",
+    "ProfileIrregularity",
+    "Rail",
+    "RandomIrregularity",
+    "Scenario",
+    "ScenarioError",
+    "Section",
+    "SimulationError",
+    "Slab",
+    "Solver",
+    "Traffic",
+    "Vehicle",
+]

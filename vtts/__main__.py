@@ -1,0 +1,5 @@
+import sys
+
+from vtts.cli.main import main
+
+sys.exit(main())

@@ -38,3 +38,8 @@ __all__ = [
     "Traffic",
     "Vehicle",
 ]
+
+from vtts.global_model import run_global  # noqa: E402
+from vtts.result import GlobalResult  # noqa: E402
+
+__all__ += ["GlobalResult", "run_global"]

@@ -632,13 +632,13 @@ class Scenario:
                 raise ScenarioError("irregularity.n_frequencies", irr.n_frequencies, ">= 2")
         elif isinstance(irr, ProfileIrregularity):
             if len(irr.x) != len(irr.z) or len(irr.x) < 2:
-                raise ScenarioError(
-                    "irregularity.x", len(irr.x), "x and z of equal length >= 2"
-                )
+                raise ScenarioError("irregularity.x", len(irr.x), "x and z of equal length >= 2")
             if any(b <= a for a, b in zip(irr.x, irr.x[1:], strict=False)):
                 raise ScenarioError("irregularity.x", "not increasing", "strictly increasing x")
         elif irr is not None:
-            raise ScenarioError("irregularity", irr, "RandomIrregularity, ProfileIrregularity or None")
+            raise ScenarioError(
+                "irregularity", irr, "RandomIrregularity, ProfileIrregularity or None"
+            )
 
     def _validate_clip_fatigue(self) -> None:
         c = self.clip

@@ -1,0 +1,168 @@
+"""Result of one global run: histories at the labelled fasteners, extremes everywhere."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from vtts.scenario import Scenario
+
+__all__ = ["GlobalResult"]
+
+WHEELS = ("W1", "W2", "W3", "W4")
+
+
+@dataclass(frozen=True)
+class GlobalResult:
+    """Responses of the vehicle–track model for one scenario.
+
+    Histories are DataFrames indexed by time (s); fastener columns are labels
+    (``FL1``…, ``FR1``…). Forces in N (compression positive), displacements in m
+    (positive downward; clip displacement positive = rail pressed toward its seat).
+
+    Attributes
+    ----------
+    scenario : Scenario
+    wheel_rail_force : DataFrame
+        P of wheels W1–W4, N.
+    wheel_position : DataFrame
+        Wheel positions in track coordinates, m.
+    fastener_force : DataFrame
+        F at the labelled fasteners, N.
+    clip_displacement : DataFrame
+        d = Zr − Zb at the labelled fasteners, m.
+    rail_displacement, slab_displacement : DataFrame
+        Zr and Zb at the labelled fasteners, m.
+    vehicle : DataFrame
+        The ten vehicle DOFs, m and rad.
+    fastener_x : Series
+        Track coordinate of every labelled fastener, m.
+    extremes : DataFrame
+        For every fastener of the track (index = label, e.g. FL37, FR2, …): ``x_m``,
+        ``max_force_n``, ``min_force_n``, ``max_d_m``, ``min_d_m`` over every step.
+    contact_loss_steps : ndarray of int, shape (4,)
+        Time steps with P = 0 at each wheel.
+    static_wheel_force : ndarray, shape (4,)
+        Wheel loads at static equilibrium, N.
+    timings : dict
+        Wall time of the stages, s.
+    """
+
+    scenario: Scenario
+    wheel_rail_force: pd.DataFrame
+    wheel_position: pd.DataFrame
+    fastener_force: pd.DataFrame
+    clip_displacement: pd.DataFrame
+    rail_displacement: pd.DataFrame
+    slab_displacement: pd.DataFrame
+    vehicle: pd.DataFrame
+    fastener_x: pd.Series
+    extremes: pd.DataFrame
+    contact_loss_steps: np.ndarray
+    static_wheel_force: np.ndarray
+    timings: dict = field(default_factory=dict)
+
+    @property
+    def time(self) -> np.ndarray:
+        """Recorded times, s."""
+        return self.fastener_force.index.to_numpy()
+
+    @property
+    def contact_loss_count(self) -> int:
+        """Total wheel-steps without contact (P = 0), –."""
+        return int(np.sum(self.contact_loss_steps))
+
+    def rail_seat_lift_off(self) -> list[str]:
+        """Fasteners whose largest tension exceeds the clips' preload Pc = 2 F_clamp."""
+        Pc = 2 * self.scenario.clip.clamping_force
+        ext = self.extremes
+        return list(ext.index[-ext["min_force_n"] > Pc])
+
+    def summary(self) -> dict:
+        """Flat dict of scalars, units in the keys."""
+        sc = self.scenario
+        P = self.wheel_rail_force
+        F = self.fastener_force
+        ext = self.extremes
+        lift = self.rail_seat_lift_off()
+        out = {
+            "speed_kmh": sc.speed_kmh,
+            "direction": sc.direction,
+            "max_wheel_rail_force_kn": float(P.to_numpy().max() / 1e3),
+            "min_wheel_rail_force_kn": float(P.to_numpy().min() / 1e3),
+            "static_wheel_force_kn": float(self.static_wheel_force.mean() / 1e3),
+            "max_fastener_force_kn": float(ext["max_force_n"].max() / 1e3),
+            "max_fastener_force_at": str(ext["max_force_n"].idxmax()),
+            "max_fastener_tension_kn": float(-ext["min_force_n"].min() / 1e3),
+            "max_fastener_tension_at": str(ext["min_force_n"].idxmin()),
+            "max_clip_displacement_mm": float(ext["max_d_m"].max() * 1e3),
+            "min_clip_displacement_mm": float(ext["min_d_m"].min() * 1e3),
+            "contact_loss_steps": self.contact_loss_count,
+            "rail_seat_lift_off": ",".join(lift),
+            "rail_seat_lift_off_count": len(lift),
+        }
+        for label in F.columns:
+            e = ext.loc[label]
+            out[f"fastener_force_amplitude_kn_{label}"] = float(e["max_force_n"] / 1e3)
+            out[f"fastener_tension_max_kn_{label}"] = float(max(-e["min_force_n"], 0.0) / 1e3)
+            out[f"clip_displacement_amplitude_mm_{label}"] = float(e["max_d_m"] * 1e3)
+            out[f"clip_displacement_min_mm_{label}"] = float(e["min_d_m"] * 1e3)
+        return out
+
+    # ------------------------------------------------------------------- I/O
+    def save(self, path: str | Path) -> Path:
+        """Write everything to one ``.npz`` file (no pickle)."""
+        path = Path(path)
+        frames = {
+            name: getattr(self, name)
+            for name in (
+                "wheel_rail_force",
+                "wheel_position",
+                "fastener_force",
+                "clip_displacement",
+                "rail_displacement",
+                "slab_displacement",
+                "vehicle",
+                "extremes",
+            )
+        }
+        meta = {
+            "scenario": self.scenario.to_dict(),
+            "columns": {k: [str(c) for c in v.columns] for k, v in frames.items()},
+            "extremes_index": [str(i) for i in self.extremes.index],
+            "fastener_x": {str(k): float(v) for k, v in self.fastener_x.items()},
+            "timings": self.timings,
+        }
+        arrays = {f"frame_{k}": v.to_numpy() for k, v in frames.items()}
+        np.savez_compressed(
+            path,
+            meta=np.array(json.dumps(meta)),
+            time=self.time,
+            contact_loss_steps=self.contact_loss_steps,
+            static_wheel_force=self.static_wheel_force,
+            **arrays,
+        )
+        return path if path.suffix == ".npz" else path.with_suffix(path.suffix + ".npz")
+
+    @classmethod
+    def load(cls, path: str | Path) -> GlobalResult:
+        """Read a file written by :meth:`save`."""
+        with np.load(path, allow_pickle=False) as z:
+            meta = json.loads(str(z["meta"]))
+            t = pd.Index(z["time"], name="time_s")
+            frames = {}
+            for name, cols in meta["columns"].items():
+                idx = pd.Index(meta["extremes_index"], name="fastener") if name == "extremes" else t
+                frames[name] = pd.DataFrame(z[f"frame_{name}"], index=idx, columns=cols)
+            return cls(
+                scenario=Scenario.from_dict(meta["scenario"]),
+                fastener_x=pd.Series(meta["fastener_x"], name="x_m"),
+                contact_loss_steps=z["contact_loss_steps"],
+                static_wheel_force=z["static_wheel_force"],
+                timings=meta["timings"],
+                **frames,
+            )

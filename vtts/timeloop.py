@@ -1,0 +1,195 @@
+"""The compiled time loop: Zhai's explicit scheme over the coupled vehicle–track model.
+
+Free of I/O and allocation inside the loop. Per step the cost is one pass over
+the rail's fastener mode-shape matrix Φ (N × NM): for fastener i the row Φi
+gives the rail displacement and velocity at the fastener (two dot products),
+the fastener force follows, and the same row — still in cache — spreads that
+force back onto the modes (an axpy). Mode shapes at the moving wheels come
+from the angle-addition recurrence for sin(kθ), not from NM sine calls.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+__all__ = ["run_loop"]
+
+
+@njit(cache=True, fastmath={"reassoc", "contract", "nsz"})
+def _accelerations(
+    t, Xv, Vv, q, qd, T, Td, z0, Av, qa, Ta, P, Frec_all, d_all, zb_all,
+    M, C, K, Fg, omega2, crail, Phi, amp, theta_scale, wheel_s0, speed,
+    kf, cf, preloaded, Pc, k2, slab_of, Xf, Ms, Om2, cslab, Kiso, Ciso, G,
+    gen, sgen, Yw_s,
+):  # fmt: skip
+    N, NM = Phi.shape
+    ns2 = Om2.shape[0]
+    n_slabs = Kiso.shape[0]
+    for k in range(NM):
+        gen[k] = 0.0
+    for k in range(sgen.shape[0]):
+        sgen[k] = 0.0
+    # fasteners: F = kf (Zr − Zb) + cf (Żr − Żb), compression positive (spec §1.2)
+    for i in range(N):
+        zr = 0.0
+        vr = 0.0
+        for k in range(NM):
+            zr += Phi[i, k] * q[k]
+            vr += Phi[i, k] * qd[k]
+        zb = 0.0
+        vb = 0.0
+        sl = slab_of[i]
+        if sl >= 0:
+            for m in range(ns2):
+                zb += Xf[i, m] * T[sl * ns2 + m]
+                vb += Xf[i, m] * Td[sl * ns2 + m]
+        d = zr - zb
+        dd = vr - vb
+        if preloaded and d < -Pc / kf[i]:
+            F = -Pc + k2 * d  # pad separated: clips only
+        elif preloaded:
+            F = (kf[i] + k2) * d + cf[i] * dd  # pad + clips in parallel
+        else:
+            F = kf[i] * d + cf[i] * dd
+        Frec_all[i] = F
+        d_all[i] = d
+        zb_all[i] = zb
+        for k in range(NM):
+            gen[k] -= F * Phi[i, k]
+        if sl >= 0:
+            for m in range(ns2):
+                sgen[sl * ns2 + m] += F * Xf[i, m]
+    # wheels: Yk(s) = amp sin(kθ), θ = π s / L, by angle addition
+    for j in range(4):
+        th = theta_scale * (wheel_s0[j] + speed * t)
+        s1 = np.sin(th)
+        c1 = np.cos(th)
+        s = s1
+        c = c1
+        zr = 0.0
+        for k in range(NM):
+            Yw_s[j, k] = amp * s
+            zr += amp * s * q[k]
+            s, c = s * c1 + c * s1, c * c1 - s * s1
+        delta = Xv[6 + j] - zr - z0[j]  # δ = Zw − Zr(xw) − Z0(xw) (spec §1.3)
+        if delta > 0.0:
+            P[j] = (delta / G) ** 1.5
+        else:
+            P[j] = 0.0
+        for k in range(NM):
+            gen[k] += P[j] * Yw_s[j, k]
+    # rail modes: q̈k = −ωk² qk − 2ζωk q̇k − Σ Fi Yk(xi) + Σ Pj Yk(xwj)
+    for k in range(NM):
+        qa[k] = gen[k] - omega2[k] * q[k] - crail[k] * qd[k]
+    # slabs: Ms (T̈ + Ω² T) = Σ Fi X(xi) − Σ (ks Zs + cs Żs) X(xj)
+    for sl in range(n_slabs):
+        o = sl * ns2
+        for m in range(ns2):
+            f = sgen[o + m]
+            for n in range(ns2):
+                f -= Kiso[sl, m, n] * T[o + n] + Ciso[sl, m, n] * Td[o + n]
+            Ta[o + m] = f / Ms - Om2[m] * T[o + m] - cslab[m] * Td[o + m]
+    # vehicle: M Ẍv = Fg − C Ẋv − K Xv − Bᵀ P
+    for a in range(10):
+        f = Fg[a]
+        for b in range(10):
+            f -= C[a, b] * Vv[b] + K[a, b] * Xv[b]
+        if a >= 6:
+            f -= P[a - 6]
+        Av[a] = f / M[a]
+
+
+@njit(cache=True)
+def _zhai(x, v, a, a_prev, dt, psi, phi):
+    """Zhai update in place (spec §1.5).
+
+    X(n+1) = Xn + Ẋn Δt + (½+ψ) Ẍn Δt² − ψ Ẍ(n−1) Δt²
+    Ẋ(n+1) = Ẋn + (1+φ) Ẍn Δt − φ Ẍ(n−1) Δt
+    """
+    for i in range(x.shape[0]):
+        x[i] += v[i] * dt + ((0.5 + psi) * a[i] - psi * a_prev[i]) * dt * dt
+        v[i] += ((1.0 + phi) * a[i] - phi * a_prev[i]) * dt
+        a_prev[i] = a[i]
+
+
+@njit(cache=True)
+def run_loop(
+    dt, psi, phi, n_steps, decimation,
+    M, C, K, Fg, omega2, crail, Phi, amp, theta_scale, wheel_s0, speed,
+    kf, cf, preloaded, Pc, k2, slab_of, Xf, Ms, Om2, cslab, Kiso, Ciso, G, z0,
+    Xv, q, T, rec,
+    out_P, out_F, out_d, out_zr, out_zb, out_Xv, Fmax, Fmin, dmax, dmin, loss_steps,
+):  # fmt: skip
+    """Integrate ``n_steps`` steps from the static state in ``Xv, q, T`` (updated in place).
+
+    Returns ``(status, dof)``: status 0 = done; k > 0 = non-finite or runaway state found at
+    step k − 1, ``dof`` the index into [vehicle, rail, slab] that went bad.
+    """
+    N, NM = Phi.shape
+    nsd = T.shape[0]
+    Vv = np.zeros(10)
+    qd = np.zeros(NM)
+    Td = np.zeros(nsd)
+    Av = np.zeros(10)
+    qa = np.zeros(NM)
+    Ta = np.zeros(nsd)
+    Av0 = np.zeros(10)
+    qa0 = np.zeros(NM)
+    Ta0 = np.zeros(nsd)
+    P = np.zeros(4)
+    F_all = np.zeros(N)
+    d_all = np.zeros(N)
+    zb_all = np.zeros(N)
+    gen = np.zeros(NM)
+    sgen = np.zeros(nsd)
+    Yw_s = np.zeros((4, NM))
+    n_rec = rec.shape[0]
+    for step in range(n_steps + 1):
+        if step > 0:
+            p = psi if step > 1 else 0.0
+            f = phi if step > 1 else 0.0
+            _zhai(Xv, Vv, Av, Av0, dt, p, f)
+            _zhai(q, qd, qa, qa0, dt, p, f)
+            _zhai(T, Td, Ta, Ta0, dt, p, f)
+        _accelerations(
+            step * dt, Xv, Vv, q, qd, T, Td, z0[step], Av, qa, Ta, P, F_all, d_all, zb_all,
+            M, C, K, Fg, omega2, crail, Phi, amp, theta_scale, wheel_s0, speed,
+            kf, cf, preloaded, Pc, k2, slab_of, Xf, Ms, Om2, cslab, Kiso, Ciso, G,
+            gen, sgen, Yw_s,
+        )  # fmt: skip
+        for j in range(4):
+            if P[j] == 0.0:
+                loss_steps[j] += 1
+        for i in range(N):
+            if F_all[i] > Fmax[i]:
+                Fmax[i] = F_all[i]
+            if F_all[i] < Fmin[i]:
+                Fmin[i] = F_all[i]
+            if d_all[i] > dmax[i]:
+                dmax[i] = d_all[i]
+            if d_all[i] < dmin[i]:
+                dmin[i] = d_all[i]
+        if step % decimation == 0:
+            r = step // decimation
+            for j in range(4):
+                out_P[r, j] = P[j]
+            for a in range(10):
+                out_Xv[r, a] = Xv[a]
+            for m in range(n_rec):
+                i = rec[m]
+                out_F[r, m] = F_all[i]
+                out_d[r, m] = d_all[i]
+                out_zb[r, m] = zb_all[i]
+                out_zr[r, m] = d_all[i] + zb_all[i]
+        if step % 64 == 0 or step == n_steps:
+            for a in range(10):
+                if not np.isfinite(Xv[a]) or abs(Xv[a]) > 1.0:
+                    return step + 1, a
+            for k in range(NM):
+                if not np.isfinite(q[k]):
+                    return step + 1, 10 + k
+            for k in range(nsd):
+                if not np.isfinite(T[k]):
+                    return step + 1, 10 + NM + k
+    return 0, -1

@@ -1,0 +1,29 @@
+"""Studies: design-of-experiments runs of the pipeline, in parallel, resumable.
+
+A study file (TOML) names the scenario fields to vary and to fix, a sampler and
+a seed; :func:`run_study` evaluates every sample (joblib, loky or dask), storing
+each result atomically in ``results/<name>/``; :func:`load_results` returns the
+table and the definition (the contract with ``surrogates``).
+"""
+
+from studies.definition import Parameter, StudyDefinition, StudyError, load_study, parse_study
+from studies.runner import RunSummary, run_study
+from studies.samples import Sample, build_samples, sample_seed
+from studies.status import study_status
+from studies.store import StudyBusyError, load_results
+
+__all__ = [
+    "Parameter",
+    "RunSummary",
+    "Sample",
+    "StudyBusyError",
+    "StudyDefinition",
+    "StudyError",
+    "build_samples",
+    "load_results",
+    "load_study",
+    "parse_study",
+    "run_study",
+    "sample_seed",
+    "study_status",
+]

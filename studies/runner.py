@@ -1,0 +1,259 @@
+"""Run a study: every pending sample as one joblib task, each result stored as it lands.
+
+Order of work in :func:`run_study`:
+
+1. validate the definition and every sample's scenario, resolve the model
+   (nothing runs if any of that fails);
+2. take the study's lock, store the definition and the design;
+3. skip samples whose (index, scenario key) already has a record from the same
+   model (failed ones too, unless ``retry_failed``);
+4. evaluate the rest with ``joblib.Parallel(return_as="generator_unordered")``
+   on loky or dask, writing each record atomically the moment it returns;
+5. consolidate ``samples.parquet`` (sorted by sample, so the table does not
+   depend on ``n_jobs``, the backend or the order of completion).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import datetime
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from joblib import Parallel, delayed, parallel_config
+
+from studies.definition import StudyDefinition, StudyError, load_study
+from studies.evaluate import evaluate_sample, resolve_model
+from studies.progress import Progress
+from studies.samples import build_samples
+from studies.store import StudyStore
+
+__all__ = ["RunSummary", "run_study", "plan_study", "BACKENDS"]
+
+BACKENDS = ("loky", "dask")
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    """What a run did.
+
+    Parameters
+    ----------
+    name : str
+        Study name.
+    path : Path
+        Results directory.
+    planned : int
+        Samples in the design.
+    computed : int
+        Samples evaluated by this run.
+    skipped : int
+        Samples already stored (resumed or extended).
+    ok, failed : int
+        Status counts over the whole design after the run.
+    pending : int
+        Samples still without a record (non-zero after an interruption).
+    wall_time_s : float
+        Duration of the evaluation phase, s.
+    interrupted : bool
+        True when the run was stopped by Ctrl-C.
+    """
+
+    name: str
+    path: Path
+    planned: int
+    computed: int
+    skipped: int
+    ok: int
+    failed: int
+    pending: int
+    wall_time_s: float
+    interrupted: bool = False
+
+    def line(self) -> str:
+        """The one-line summary printed at the end of a run."""
+        from studies.progress import format_duration
+
+        state = "interrupted" if self.interrupted else "done"
+        text = (
+            f"{self.name}: {state}: {self.ok} ok, {self.failed} failed"
+            f"{f', {self.pending} pending' if self.pending else ''} of {self.planned} samples"
+            f" ({self.computed} computed in {format_duration(self.wall_time_s)},"
+            f" {self.skipped} already stored) -> {self.path / 'samples.parquet'}"
+        )
+        return text
+
+
+def plan_study(definition: StudyDefinition, root: str | Path = "results"):
+    """Resolve the definition against its results directory and build its samples.
+
+    The LHS block is, in this order: the study file's ``block``, the block
+    recorded in ``<root>/<name>/study.toml`` by an earlier run, ``samples``.
+
+    Returns
+    -------
+    definition : StudyDefinition
+        With ``block`` filled in (LHS).
+    samples : list of studies.samples.Sample
+    store : StudyStore
+    """
+    store = StudyStore(Path(root) / definition.name)
+    if definition.sampler == "lhs" and definition.block is None:
+        block = None
+        if store.definition_path.exists():
+            with contextlib.suppress(StudyError):
+                block = store.read_definition().block
+        definition = definition.with_(block=block or definition.samples)
+    samples = build_samples(definition)
+    try:
+        resolve_model(definition.model)
+    except ValueError as exc:
+        raise StudyError(definition.source, "study.model", str(exc)) from None
+    return definition, samples, store
+
+
+def run_study(
+    study: StudyDefinition | str | Path,
+    root: str | Path = "results",
+    *,
+    n_jobs: int = 1,
+    backend: str = "loky",
+    scheduler: str | None = None,
+    retry_failed: bool = False,
+    progress: bool = True,
+) -> RunSummary:
+    """Run (or resume, or extend) a study.
+
+    Parameters
+    ----------
+    study : StudyDefinition or path
+        The definition, or a study file to load and validate.
+    root : str or Path
+        Results root; the study lands in ``<root>/<name>/``.
+    n_jobs : int
+        Parallel workers (loky); for dask without ``scheduler``, the number of
+        local worker processes. Ignored with a ``scheduler``: the cluster's
+        threads decide.
+    backend : str
+        ``"loky"`` or ``"dask"``.
+    scheduler : str or None
+        Dask scheduler address (``tcp://host:8786``); None = a LocalCluster on
+        127.0.0.1.
+    retry_failed : bool
+        Recompute samples stored as failed.
+    progress : bool
+        Draw the progress bar.
+
+    Returns
+    -------
+    RunSummary
+
+    Raises
+    ------
+    StudyError
+        Invalid study, sample scenario or model, before anything runs.
+    studies.store.StudyBusyError
+        The study is being run by another process.
+    """
+    if backend not in BACKENDS:
+        raise ValueError(f"backend = {backend!r} is not allowed: one of {BACKENDS}")
+    if isinstance(n_jobs, bool) or not isinstance(n_jobs, int) or n_jobs == 0 or n_jobs < -1:
+        raise ValueError(f"n_jobs = {n_jobs!r} is not allowed: an integer >= 1, or -1 (all cores)")
+    if scheduler is not None and backend != "dask":
+        raise ValueError("scheduler is only used by the dask backend (backend='dask')")
+    if not isinstance(study, StudyDefinition):
+        study = load_study(study)
+    definition, samples, store = plan_study(study, root)
+    with store.lock():
+        store.write_definition(definition)
+        store.write_design(samples)
+        records = store.records()
+        todo = [
+            s for s in samples if not _done(records.get((s.index, s.key)), definition, retry_failed)
+        ]
+        t0 = time.perf_counter()
+        with Progress(definition.name, len(todo), enabled=progress) as bar:
+            try:
+                if todo:
+                    _evaluate(todo, definition, store, bar, backend, scheduler, n_jobs)
+                interrupted = False
+            except KeyboardInterrupt:
+                interrupted = True
+        wall = time.perf_counter() - t0
+        table = store.consolidate(definition)
+    ok = int((table["status"] == "ok").sum()) if len(table) else 0
+    return RunSummary(
+        name=definition.name,
+        path=store.path,
+        planned=len(samples),
+        computed=bar.ok + bar.failed,
+        skipped=len(samples) - len(todo),
+        ok=ok,
+        failed=len(table) - ok,
+        pending=len(samples) - len(table),
+        wall_time_s=wall,
+        interrupted=interrupted,
+    )
+
+
+def _evaluate(todo, definition, store, bar, backend, scheduler, n_jobs) -> None:
+    """Run the pending samples; store each record the moment it comes back."""
+    by_index = {s.index: s for s in todo}
+    with _backend(backend, scheduler, n_jobs) as jobs:
+        tasks = (delayed(evaluate_sample)(definition.model, s.index, s.scenario) for s in todo)
+        for result in Parallel(n_jobs=jobs, return_as="generator_unordered")(tasks):
+            record = _record(result, by_index[result["sample"]], definition)
+            store.write_record(record, result["histories"])
+            bar.update(record["status"])
+
+
+def _done(record: dict | None, definition: StudyDefinition, retry_failed: bool) -> bool:
+    if record is None or record.get("model") != definition.model:
+        return False
+    return record["status"] == "ok" or not retry_failed
+
+
+def _record(result: dict, sample, definition: StudyDefinition) -> dict:
+    """The stored record: the worker's result plus what the plan knows."""
+    record = {k: v for k, v in result.items() if k != "histories"}
+    record.update(
+        scenario_key=sample.key,
+        seed=sample.seed,
+        inputs=sample.inputs,
+        model=definition.model,
+        histories=sorted(result["histories"]),
+        finished=datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+    )
+    return record
+
+
+@contextlib.contextmanager
+def _backend(backend: str, scheduler: str | None, n_jobs: int):
+    """Yield the ``n_jobs`` to give ``Parallel`` inside the chosen backend."""
+    if backend == "loky":
+        with parallel_config(backend="loky"):
+            yield n_jobs
+        return
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise RuntimeError(
+            "the dask backend needs dask and distributed: pip install 'vtts[dask]'"
+        ) from None
+    with contextlib.ExitStack() as stack:
+        if scheduler is None:
+            cluster = stack.enter_context(
+                LocalCluster(
+                    n_workers=n_jobs if n_jobs > 0 else os.cpu_count(),
+                    threads_per_worker=1,
+                    host="127.0.0.1",
+                    dashboard_address=":0",
+                )
+            )
+            client = stack.enter_context(Client(cluster))
+        else:
+            client = stack.enter_context(Client(scheduler, timeout="30s"))
+        with parallel_config(backend="dask", client=client):
+            yield -1

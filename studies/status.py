@@ -1,0 +1,72 @@
+"""Where a study stands: counts, failures, timing (``vtts study status``)."""
+
+from __future__ import annotations
+
+import statistics
+from collections import Counter
+from pathlib import Path
+
+from studies.progress import format_duration
+from studies.store import StudyStore
+
+__all__ = ["study_status", "format_status"]
+
+
+def study_status(study_dir: str | Path) -> dict:
+    """Summary of a results directory; safe to call while the study runs.
+
+    Returns
+    -------
+    dict
+        ``name``, ``path``, ``sampler``, ``model``, ``planned``, ``ok``, ``failed``,
+        ``pending`` (planned, no record yet), ``stale`` (stored records outside
+        the current design, kept but not in the table), ``code_versions``
+        {version: count}, ``wall_time_s`` (list, s), ``failures`` [(sample,
+        error)].
+    """
+    store = StudyStore(study_dir)
+    if not store.definition_path.exists() or not store.design_path.exists():
+        raise FileNotFoundError(f"{store.path}: not a study results directory (no study.toml)")
+    definition = store.read_definition()
+    design = store.read_design()
+    records = store.records()
+    current = store.current(definition, design, records)
+    ok = [r for r in current if r["status"] == "ok"]
+    failed = sorted((r for r in current if r["status"] != "ok"), key=lambda r: r["sample"])
+    return {
+        "name": definition.name,
+        "path": str(store.path),
+        "sampler": definition.sampler,
+        "model": definition.model or "pipeline (default)",
+        "planned": len(design),
+        "ok": len(ok),
+        "failed": len(failed),
+        "pending": len(design) - len(current),
+        "stale": len(records) - len(current),
+        "code_versions": dict(Counter(r["code_version"] for r in current)),
+        "wall_time_s": [r["wall_time_s"] for r in current],
+        "failures": [(r["sample"], r["error"]) for r in failed],
+    }
+
+
+def format_status(status: dict, max_failures: int = 10) -> str:
+    """Human-readable text of :func:`study_status`."""
+    lines = [
+        f"{status['name']} ({status['sampler']}, {status['planned']} samples) in {status['path']}",
+        f"  ok {status['ok']}, failed {status['failed']}, pending {status['pending']}"
+        + (f", stale {status['stale']} (outside the current design)" if status["stale"] else ""),
+        f"  model: {status['model']}",
+    ]
+    times = status["wall_time_s"]
+    if times:
+        lines.append(
+            f"  model time per sample: median {format_duration(statistics.median(times))},"
+            f" total {format_duration(sum(times))}"
+        )
+    for version, count in sorted(status["code_versions"].items()):
+        lines.append(f"  code version {version}: {count} samples")
+    for sample, error in status["failures"][:max_failures]:
+        lines.append(f"  failed sample {sample}: {error}")
+    if len(status["failures"]) > max_failures:
+        lines.append(f"  ... {len(status['failures']) - max_failures} more failures")
+    return "\n".join(lines)

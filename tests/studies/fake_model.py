@@ -1,0 +1,83 @@
+"""Fast stand-ins for the pipeline, selectable from a study file as
+``model = "tests.studies.fake_model:<function>"``.
+
+Every output is a closed-form function of the scenario, so two runs agree bit for
+bit; the irregularity seed enters through a seeded ``numpy.random.Generator``.
+Environment variables (read at call time):
+
+- ``FAKE_MODEL_SLEEP_S``: seconds :func:`slow` sleeps (default 0.1);
+- ``FAKE_MODEL_LOG``: file :func:`slow` appends each evaluated scenario key to;
+- ``FAKE_MODEL_TIME_S``: seconds of CPU :func:`busy` burns (default 0.05);
+- ``FAKE_MODEL_FAIL``: when set, :func:`flaky` fails above 140 km/h.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+
+import numpy as np
+
+__all__ = ["evaluate", "slow", "failing", "flaky", "busy", "with_history"]
+
+
+def evaluate(scenario) -> dict:
+    """A smooth made-up response of speed, isolator stiffness and direction."""
+    v = scenario.speed_kmh / 3.6  # m/s
+    k = scenario.slab.support_stiffness  # N/m
+    sign = 1.0 if scenario.direction == "FST->MRT" else -1.0
+    seed = getattr(scenario.irregularity, "seed", 0)
+    noise = np.random.default_rng(seed).standard_normal()
+    stress = 500.0 + 3.0 * v + 40.0 * math.log(k / 1e6) + 5.0 * sign + 2.0 * noise  # MPa
+    amplitude = stress - 520.0
+    life = math.inf if amplitude <= 100.0 else 1e8 * amplitude**-2.0  # days
+    return {
+        "max_stress_mpa": stress,
+        "life_days_rainflow": life,
+        "max_fastener_force_kn": 30.0 + 0.1 * v + 1e-6 * k,
+        "max_fastener_force_at": "FR1" if sign > 0 else "FL1",
+        "contact_loss_steps": int(v // 10),
+        "speed_kmh": scenario.speed_kmh,  # an echo of an input, like the real summary
+    }
+
+
+def slow(scenario) -> dict:
+    """:func:`evaluate` after ``FAKE_MODEL_SLEEP_S``; logs the key when done."""
+    time.sleep(float(os.environ.get("FAKE_MODEL_SLEEP_S", "0.1")))
+    out = evaluate(scenario)
+    log = os.environ.get("FAKE_MODEL_LOG")
+    if log:
+        with open(log, "a") as fh:
+            fh.write(scenario.key() + "\n")
+    return out
+
+
+def failing(scenario) -> dict:
+    """:func:`evaluate`, but raises above 140 km/h."""
+    if scenario.speed_kmh > 140.0:
+        raise ValueError(f"fake divergence at {scenario.speed_kmh:.3f} km/h")
+    return evaluate(scenario)
+
+
+def flaky(scenario) -> dict:
+    """:func:`failing` while ``FAKE_MODEL_FAIL`` is set, else :func:`evaluate`."""
+    if os.environ.get("FAKE_MODEL_FAIL"):
+        return failing(scenario)
+    return evaluate(scenario)
+
+
+def busy(scenario) -> dict:
+    """:func:`evaluate` after burning ``FAKE_MODEL_TIME_S`` of CPU (for benchmarks)."""
+    end = time.perf_counter() + float(os.environ.get("FAKE_MODEL_TIME_S", "0.05"))
+    x = 0.0
+    while time.perf_counter() < end:
+        x += math.sin(x) + 1.0
+    return evaluate(scenario)
+
+
+def with_history(scenario) -> dict:
+    """:func:`evaluate` plus a short array (stored as a per-sample history)."""
+    out = evaluate(scenario)
+    out["stress_history_mpa"] = out["max_stress_mpa"] * np.sin(np.linspace(0.0, 3.0, 5))
+    return out

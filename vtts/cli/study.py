@@ -1,0 +1,161 @@
+"""``vtts study run|status|table``: design-of-experiments studies of the pipeline."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+__all__ = ["register"]
+
+_EPILOG = """\
+examples:
+  vtts study run studies/tts_doe.toml --n-jobs 2
+  vtts study run studies/tts_doe.toml --backend dask --scheduler tcp://host:8786
+  vtts study status results/tts_doe
+  vtts study table results/tts_doe --csv > tts_doe.csv
+"""
+
+
+def register(subparsers) -> None:
+    """Add the ``study`` sub-command and its ``run``, ``status``, ``table`` actions."""
+    parser = subparsers.add_parser(
+        "study",
+        help="run design-of-experiments studies (resumable, parallel) and read their results",
+        description="Run a study file's samples through the pipeline and inspect the results.",
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    actions = parser.add_subparsers(dest="action", required=True, metavar="ACTION")
+
+    run = actions.add_parser(
+        "run",
+        help="run, resume or extend a study",
+        description=(
+            "Validate the study file and every sample, then evaluate the samples not yet "
+            "stored in RESULTS_ROOT/<name>/. Each finished sample is written atomically; "
+            "rerunning resumes, raising [study] samples extends without recomputing."
+        ),
+    )
+    run.add_argument("study", help="study file (TOML), e.g. studies/tts_doe.toml")
+    run.add_argument(
+        "--n-jobs",
+        type=int,
+        default=1,
+        metavar="N",
+        help="parallel workers (-1 = all cores; default 1); with --scheduler the cluster decides",
+    )
+    run.add_argument(
+        "--backend",
+        choices=("loky", "dask"),
+        default="loky",
+        help="joblib backend: loky (local processes, default) or dask (needs vtts[dask])",
+    )
+    run.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="dask scheduler address, e.g. tcp://host:8786 (default: a LocalCluster on "
+        "127.0.0.1 with N workers)",
+    )
+    run.add_argument(
+        "--out",
+        default="results",
+        metavar="RESULTS_ROOT",
+        help="results root; the study lands in RESULTS_ROOT/<name>/ (default results/)",
+    )
+    run.add_argument("--retry-failed", action="store_true", help="recompute failed samples")
+    run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    run.add_argument(
+        "--dry-run",
+        action="store_true",
+        help="validate and report what would run; evaluate nothing",
+    )
+    run.set_defaults(func=_run)
+
+    status = actions.add_parser(
+        "status",
+        help="counts of ok / failed / pending samples of a results directory",
+        description="Summarise a study's results directory (works while it runs).",
+    )
+    status.add_argument("results", help="study results directory, e.g. results/tts_doe")
+    status.set_defaults(func=_status)
+
+    table = actions.add_parser(
+        "table",
+        help="print the results table",
+        description="Print one row per finished sample: inputs, outputs, bookkeeping.",
+    )
+    table.add_argument("results", help="study results directory, e.g. results/tts_doe")
+    table.add_argument("--csv", action="store_true", help="CSV on stdout (all columns)")
+    table.set_defaults(func=_table)
+
+
+def _error(message: str) -> int:
+    print(f"vtts study: error: {message}", file=sys.stderr)
+    return 2
+
+
+def _run(args) -> int:
+    from studies.definition import StudyError, load_study
+    from studies.runner import plan_study, run_study
+    from studies.store import StudyBusyError
+
+    try:
+        definition = load_study(args.study)
+        if args.dry_run:
+            return _dry_run(definition, args.out, plan_study)
+        summary = run_study(
+            definition,
+            args.out,
+            n_jobs=args.n_jobs,
+            backend=args.backend,
+            scheduler=args.scheduler,
+            retry_failed=args.retry_failed,
+            progress=not args.no_progress,
+        )
+    except (StudyError, StudyBusyError, ValueError, RuntimeError) as exc:
+        return _error(str(exc))
+    print(summary.line())
+    if summary.interrupted:
+        return 130
+    return 1 if summary.failed else 0
+
+
+def _dry_run(definition, root, plan_study) -> int:
+    definition, samples, store = plan_study(definition, root)
+    records = store.records()
+    stored = sum(
+        1 for s in samples if records.get((s.index, s.key), {}).get("model", 0) == definition.model
+    )
+    print(
+        f"{definition.name}: valid; {definition.sampler}, {len(samples)} samples, "
+        f"{stored} already stored, {len(samples) - stored} to run -> {store.path}"
+    )
+    return 0
+
+
+def _status(args) -> int:
+    from studies.status import format_status, study_status
+
+    try:
+        print(format_status(study_status(args.results)))
+    except (FileNotFoundError, ValueError) as exc:
+        return _error(str(exc))
+    return 0
+
+
+def _table(args) -> int:
+    from studies.store import load_results
+
+    try:
+        table, _ = load_results(args.results)
+    except (FileNotFoundError, ValueError) as exc:
+        return _error(str(exc))
+    if args.csv:
+        table.to_csv(sys.stdout, index=False)
+        return 0
+    import pandas as pd
+
+    shown = table.drop(columns=["traceback"])
+    with pd.option_context("display.max_rows", None, "display.width", 200):
+        print(shown.to_string(index=False, max_colwidth=40))
+    return 0

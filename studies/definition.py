@@ -325,11 +325,15 @@ class _Checker:
         return scenario
 
     def apply(self, key: str, scenario: Scenario, name: str, value, check: bool = True):
+        """``scenario.replace(name=value)`` (validated if ``check``); an unknown field
+        is blamed on the parameter, any other refusal on ``key``."""
         try:
             out = scenario.replace(**{name: value})
             if check:
                 out.validate()
         except ScenarioError as exc:
+            if str(exc.allowed).startswith("a field of"):
+                self.fail(_pkey(name), _scenario_reason(exc))
             self.fail(key, _scenario_reason(exc))
         return out
 

@@ -12,7 +12,7 @@ from vtts.irregularity import evaluate as irregularity_at
 from vtts.model import Model, build_model
 from vtts.result import WHEELS, GlobalResult
 from vtts.scenario import Scenario
-from vtts.statics import static_equilibrium
+from vtts.statics import moving_start
 from vtts.timeloop import run_loop
 from vtts.track import fastener_labels
 from vtts.vehicle import DOF_NAMES
@@ -42,15 +42,19 @@ def _irregularity_under_wheels(model: Model) -> np.ndarray:
     )
 
 
-def simulate_model(model: Model) -> GlobalResult:
-    """Static equilibrium, then the Zhai time loop; package the result."""
+def simulate_model(model: Model, moving_forces: np.ndarray | None = None) -> GlobalResult:
+    """Static equilibrium, then the Zhai time loop; package the result.
+
+    ``moving_forces`` (N, shape (4,)) replaces the Hertz contact by constant
+    forces moving with the wheels: a validation mode for the rail (Frýba).
+    """
     sc = model.scenario
     timings = {}
     t0 = time.perf_counter()
     z0 = _irregularity_under_wheels(model)
     timings["irregularity_s"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    st = static_equilibrium(model, z0[0])
+    st, (Vv, qd, Td) = moving_start(model, z0[:2], moving_forces)
     timings["static_s"] = time.perf_counter() - t0
 
     lay = model.layout
@@ -67,6 +71,7 @@ def simulate_model(model: Model) -> GlobalResult:
     loss = np.zeros(4, dtype=np.int64)
     Xv, q, T = st.vehicle.copy(), st.rail.copy(), st.slab.copy()
     v = model.vehicle
+    forces = np.zeros(0) if moving_forces is None else np.asarray(moving_forces, float)
     t0 = time.perf_counter()
     status, dof = run_loop(
         sc.solver.time_step, sc.solver.psi, sc.solver.phi, model.n_steps, dec,
@@ -77,7 +82,7 @@ def simulate_model(model: Model) -> GlobalResult:
         2 * sc.clip.clamping_force, 2 * sc.clip.toe_stiffness,
         lay.slab_of, model.slab_shapes, model.slab_mass, model.slab_omega2,
         model.slab_damping, model.isolator_K, model.isolator_C, model.contact_G, z0,
-        Xv, q, T, rec,
+        Xv, q, T, Vv, qd, Td, rec, forces,
         out_P, out["F"], out["d"], out["zr"], out["zb"], out_Xv, Fmax, Fmin, dmax, dmin, loss,
     )  # fmt: skip
     timings["loop_s"] = time.perf_counter() - t0

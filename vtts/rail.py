@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["rail_mode_shapes", "rail_frequencies"]
+__all__ = ["rail_mode_shapes", "rail_mode_slopes", "rail_frequencies"]
 
 
 def rail_mode_shapes(x: np.ndarray, length: float, mass_per_length: float, n_modes: int):
@@ -43,3 +43,13 @@ def rail_frequencies(length: float, bending_stiffness: float, mass_per_length: f
     """ωk = (kπ/L)² sqrt(EI/mr), rad/s, shape (n_modes,)."""
     k = np.arange(1, n_modes + 1)
     return (k * np.pi / length) ** 2 * np.sqrt(bending_stiffness / mass_per_length)
+
+
+def rail_mode_slopes(x: np.ndarray, length: float, mass_per_length: float, n_modes: int):
+    """dYk/dx = sqrt(2/(mr L)) (kπ/L) cos(kπx/L), shape (n, n_modes), 1/(sqrt(kg)·m)."""
+    k = np.arange(1, n_modes + 1)
+    return (
+        np.sqrt(2.0 / (mass_per_length * length))
+        * (k * np.pi / length)
+        * np.cos(np.outer(np.asarray(x, float), k) * np.pi / length)
+    )

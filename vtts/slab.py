@@ -18,9 +18,14 @@ _ROOTS = (4.730040745, 7.853204624, 10.995607838, 14.137165491, 17.278759657)
 
 
 def free_free_roots(n_elastic: int) -> np.ndarray:
-    """λn of cos λ cosh λ = 1 (n = 1…NS); ≈ (2n+1)π/2 beyond the tabulated five."""
+    """λn of cos λ cosh λ = 1 (n = 1…NS): the spec's five, then Newton from (2n+1)π/2."""
     n = np.arange(1, n_elastic + 1)
     lam = (2 * n + 1) * np.pi / 2
+    # Newton on the well-conditioned form f(λ) = cos λ − 1/cosh λ = 0
+    for _ in range(4):
+        f = np.cos(lam) - 1 / np.cosh(lam)
+        df = -np.sin(lam) + np.tanh(lam) / np.cosh(lam)
+        lam = lam - f / df
     m = min(n_elastic, len(_ROOTS))
     lam[:m] = _ROOTS[:m]
     return lam

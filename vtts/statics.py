@@ -1,7 +1,7 @@
-"""Static equilibrium of vehicle + track under gravity at the start position (spec §1.5).
+"""Equilibrium start of vehicle + track at the start position (spec §1.5).
 
-The half car on two air springs and four axle boxes is statically determinate,
-but the solve below does not rely on it: it iterates
+Static part. The half car on two air springs and four axle boxes is statically
+determinate, but the solve does not rely on it: it iterates
 
 1. track under the wheel loads P (linear solve in modal coordinates),
 2. wheel displacement Zw = Zr(xw) + Z0(xw) + G P^(2/3) (Hertz, spec §1.3),
@@ -10,6 +10,16 @@ but the solve below does not rely on it: it iterates
 
 until P stops changing. Preloaded rail seats iterate their regime (pad
 compressed or separated) as an active set.
+
+Moving part. A load moving at v carries its deflection basin along: the steady
+solution u(t) = U(s0 + vt) of K U + v C U' + v² M U'' = f(s) is expanded in v,
+
+    K U0 = f,   K U1 = −C U0',   K U2 = −C U1' − M U0'',
+
+and the run starts from u = U0 + v U1 + v² U2, u̇ = v (U0' + v U1'). Starting
+the track at rest instead sets off a transient of ≈ 0.65 % of the wheel load at
+120 km/h on MRT (fastener damping acting on the moving basin); with the
+expansion the start is steady to the fastener-passing variation (tests).
 """
 
 from __future__ import annotations
@@ -20,13 +30,14 @@ import numpy as np
 
 from vtts.contact import hertz_compression
 from vtts.model import Model, track_stiffness
+from vtts.rail import rail_mode_slopes
 
-__all__ = ["StaticState", "static_equilibrium"]
+__all__ = ["StaticState", "static_equilibrium", "moving_start"]
 
 
 @dataclass(frozen=True)
 class StaticState:
-    """Static equilibrium.
+    """State of vehicle and track at t = 0.
 
     Attributes
     ----------
@@ -37,7 +48,7 @@ class StaticState:
     slab : ndarray, shape (n_slabs · NS2,)
         Slab modal coordinates Tn, m.
     wheel_force : ndarray, shape (4,)
-        Static wheel–rail forces, N.
+        Wheel–rail forces, N.
     """
 
     vehicle: np.ndarray
@@ -46,16 +57,23 @@ class StaticState:
     wheel_force: np.ndarray
 
 
-def _track_under_loads(model: Model, P: np.ndarray, s_wheels: np.ndarray):
+@dataclass(frozen=True)
+class _TrackSolve:
+    u: np.ndarray  # [q, T]
+    K: np.ndarray  # track stiffness in the settled seat regime
+    D: np.ndarray  # d = D u, fastener relative displacement
+    seat_damping: np.ndarray  # N·s/m per fastener in that regime
+
+
+def _track_under_loads(model: Model, P: np.ndarray, s_wheels: np.ndarray) -> _TrackSolve:
     sc = model.scenario
-    kf = model.layout.stiffness
+    kf, cf = model.layout.stiffness, model.layout.damping
     preloaded = sc.fastener.seat == "preloaded"
     k2 = 2 * sc.clip.toe_stiffness
     Pc = 2 * sc.clip.clamping_force
     separated = np.zeros(model.layout.n_fasteners, bool)
-    Yw = model.wheel_shapes(s_wheels)
     f = np.zeros(model.n_modes + model.n_slab_modes * model.layout.n_slabs)
-    f[: model.n_modes] = Yw.T @ P
+    f[: model.n_modes] = model.wheel_shapes(s_wheels).T @ P
     for _ in range(50):
         seat = kf + k2 if preloaded else kf.copy()
         seat[separated] = k2  # clips only: F = −Pc + 2 k_toe d
@@ -64,17 +82,19 @@ def _track_under_loads(model: Model, P: np.ndarray, s_wheels: np.ndarray):
         if separated.any():
             rhs += D[separated].T @ np.full(separated.sum(), Pc)  # move −Pc to the right
         u = np.linalg.solve(K, rhs)
-        if not preloaded:
-            return u, Yw
-        d = D @ u
-        new = d < -Pc / kf
+        new = preloaded & (kf * (D @ u) < -Pc)  # d < −Pc/kf: pad separated
         if np.array_equal(new, separated):
-            return u, Yw
+            return _TrackSolve(u, K, D, np.where(separated, 0.0, cf))
         separated = new
     raise RuntimeError("static rail-seat regimes did not settle in 50 iterations")
 
 
-def static_equilibrium(model: Model, z0_wheels: np.ndarray, tol: float = 1e-9) -> StaticState:
+def static_equilibrium(
+    model: Model,
+    z0_wheels: np.ndarray,
+    wheel_force: np.ndarray | None = None,
+    tol: float = 1e-9,
+) -> tuple[StaticState, _TrackSolve]:
     """Solve the nonlinear static problem at t = 0.
 
     Parameters
@@ -82,27 +102,95 @@ def static_equilibrium(model: Model, z0_wheels: np.ndarray, tol: float = 1e-9) -
     model : Model
     z0_wheels : ndarray, shape (4,)
         Irregularity under each wheel at t = 0, m (positive = dip).
+    wheel_force : ndarray, shape (4,), optional
+        Prescribed wheel forces, N (moving-force validation mode); the track is
+        then solved under these.
     tol : float
         Relative change of P that ends the iteration, –.
     """
     veh = model.vehicle
     K, Fg = veh.K, veh.Fg
     body, wheels = np.arange(6), np.arange(6, 10)
-    P = np.full(4, Fg.sum() / 4)
+    Yw = model.wheel_shapes(model.wheel_s0)
     nm = model.n_modes
-    for _ in range(100):
-        u, Yw = _track_under_loads(model, P, model.wheel_s0)
-        zr_w = Yw @ u[:nm]
-        Zw = zr_w + z0_wheels + hertz_compression(P, model.contact_G)
+
+    def vehicle_on(track: _TrackSolve, P):
+        Zw = Yw @ track.u[:nm] + z0_wheels + hertz_compression(P, model.contact_G)
         Xb = np.linalg.solve(K[np.ix_(body, body)], Fg[body] - K[np.ix_(body, wheels)] @ Zw)
-        Xv = np.concatenate([Xb, Zw])
+        return np.concatenate([Xb, Zw])
+
+    P = np.full(4, Fg.sum() / 4) if wheel_force is None else np.asarray(wheel_force, float)
+    for _ in range(100):
+        track = _track_under_loads(model, P, model.wheel_s0)
+        Xv = vehicle_on(track, P)
+        if wheel_force is not None:
+            break
         P_new = Fg[wheels] - (K @ Xv)[wheels]
         done = np.max(np.abs(P_new - P)) <= tol * np.max(np.abs(P))
         P = P_new
         if done:
+            track = _track_under_loads(model, P, model.wheel_s0)
+            Xv = vehicle_on(track, P)
             break
-    u, Yw = _track_under_loads(model, P, model.wheel_s0)
-    zr_w = Yw @ u[:nm]
-    Zw = zr_w + z0_wheels + hertz_compression(P, model.contact_G)
-    Xb = np.linalg.solve(K[np.ix_(body, body)], Fg[body] - K[np.ix_(body, wheels)] @ Zw)
-    return StaticState(vehicle=np.concatenate([Xb, Zw]), rail=u[:nm], slab=u[nm:], wheel_force=P)
+    state = StaticState(vehicle=Xv, rail=track.u[:nm], slab=track.u[nm:], wheel_force=P)
+    return state, track
+
+
+def _track_damping_and_mass(model: Model, seat_damping: np.ndarray, D: np.ndarray):
+    nm, ns2 = model.n_modes, model.n_slab_modes
+    C = D.T @ (seat_damping[:, None] * D)
+    C[np.arange(nm), np.arange(nm)] += model.rail_damping
+    mass = np.ones(C.shape[0])
+    for s in range(model.layout.n_slabs):
+        j = nm + ns2 * s
+        C[j : j + ns2, j : j + ns2] += model.isolator_C[s] + np.diag(
+            model.slab_mass * model.slab_damping
+        )
+        mass[j : j + ns2] = model.slab_mass
+    return C, mass
+
+
+def moving_start(model: Model, z0_first: np.ndarray, wheel_force=None):
+    """State and velocities at t = 0 for the vehicle moving at v (module docstring).
+
+    Parameters
+    ----------
+    z0_first : ndarray, shape (2, 4)
+        Irregularity under the wheels at steps 0 and 1, m.
+    wheel_force : ndarray, shape (4,), optional
+        Prescribed moving forces, N (validation mode).
+
+    Returns
+    -------
+    state : StaticState
+        Displacements at t = 0 (the moving-load basin).
+    velocity : tuple of ndarray
+        (vehicle, rail, slab) velocities, m/s and rad/s.
+    """
+    st, track = static_equilibrium(model, z0_first[0], wheel_force)
+    sc = model.scenario
+    v, nm, L, mr = model.speed, model.n_modes, model.layout.length, sc.rail.mass_per_length
+    P = st.wheel_force
+    s_w = model.wheel_s0
+    Yw = model.wheel_shapes(s_w)
+    dYw = rail_mode_slopes(s_w, L, mr, nm)
+    k2 = (np.arange(1, nm + 1) * np.pi / L) ** 2
+    n = len(track.u)
+    f1, f2 = np.zeros(n), np.zeros(n)
+    f1[:nm] = dYw.T @ P  # f'
+    f2[:nm] = -k2 * (Yw.T @ P)  # f''
+    C, mass = _track_damping_and_mass(model, track.seat_damping, track.D)
+    solve = np.linalg.solve
+    U0d, U0dd = solve(track.K, f1), solve(track.K, f2)
+    U1 = -solve(track.K, C @ U0d)
+    U1d = -solve(track.K, C @ U0dd)
+    U2 = -solve(track.K, C @ U1d + mass * U0dd)
+    u = track.u + v * U1 + v**2 * U2
+    ud = v * (U0d + v * U1d)
+    # wheels ride on the moving rail: Zw = Y(s_w)·q + Z0 + G P^(2/3)
+    Xv = st.vehicle.copy()
+    Xv[6:] += Yw @ (u[:nm] - track.u[:nm])
+    Vv = np.zeros(10)
+    Vv[6:] = v * (dYw @ u[:nm]) + Yw @ ud[:nm] + (z0_first[1] - z0_first[0]) / model.dt
+    state = StaticState(vehicle=Xv, rail=u[:nm], slab=u[nm:], wheel_force=P)
+    return state, (Vv, ud[:nm], ud[nm:])

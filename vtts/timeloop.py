@@ -21,7 +21,7 @@ def _accelerations(
     t, Xv, Vv, q, qd, T, Td, z0, Av, qa, Ta, P, Frec_all, d_all, zb_all,
     M, C, K, Fg, omega2, crail, Phi, amp, theta_scale, wheel_s0, speed,
     kf, cf, preloaded, Pc, k2, slab_of, Xf, Ms, Om2, cslab, Kiso, Ciso, G,
-    gen, sgen, Yw_s,
+    gen, sgen, Yw_s, forces,
 ):  # fmt: skip
     N, NM = Phi.shape
     ns2 = Om2.shape[0]
@@ -46,7 +46,7 @@ def _accelerations(
                 vb += Xf[i, m] * Td[sl * ns2 + m]
         d = zr - zb
         dd = vr - vb
-        if preloaded and d < -Pc / kf[i]:
+        if preloaded and kf[i] * d < -Pc:
             F = -Pc + k2 * d  # pad separated: clips only
         elif preloaded:
             F = (kf[i] + k2) * d + cf[i] * dd  # pad + clips in parallel
@@ -73,7 +73,9 @@ def _accelerations(
             zr += amp * s * q[k]
             s, c = s * c1 + c * s1, c * c1 - s * s1
         delta = Xv[6 + j] - zr - z0[j]  # δ = Zw − Zr(xw) − Z0(xw) (spec §1.3)
-        if delta > 0.0:
+        if forces.shape[0]:
+            P[j] = forces[j]  # prescribed moving forces (validation against Frýba)
+        elif delta > 0.0:
             P[j] = (delta / G) ** 1.5
         else:
             P[j] = 0.0
@@ -118,19 +120,18 @@ def run_loop(
     dt, psi, phi, n_steps, decimation,
     M, C, K, Fg, omega2, crail, Phi, amp, theta_scale, wheel_s0, speed,
     kf, cf, preloaded, Pc, k2, slab_of, Xf, Ms, Om2, cslab, Kiso, Ciso, G, z0,
-    Xv, q, T, rec,
+    Xv, q, T, Vv, qd, Td, rec, forces,
     out_P, out_F, out_d, out_zr, out_zb, out_Xv, Fmax, Fmin, dmax, dmin, loss_steps,
 ):  # fmt: skip
-    """Integrate ``n_steps`` steps from the static state in ``Xv, q, T`` (updated in place).
+    """Integrate ``n_steps`` steps from the state ``Xv, q, T`` / ``Vv, qd, Td`` (updated in place).
 
-    Returns ``(status, dof)``: status 0 = done; k > 0 = non-finite or runaway state found at
+    ``forces`` is empty for Hertz contact, or the four wheel forces (N) to
+    apply as constant moving loads instead (used to validate the rail against
+    Frýba's closed form). Returns ``(status, dof)``: status 0 = done; k > 0 = non-finite or runaway state found at
     step k − 1, ``dof`` the index into [vehicle, rail, slab] that went bad.
     """
     N, NM = Phi.shape
     nsd = T.shape[0]
-    Vv = np.zeros(10)
-    qd = np.zeros(NM)
-    Td = np.zeros(nsd)
     Av = np.zeros(10)
     qa = np.zeros(NM)
     Ta = np.zeros(nsd)
@@ -156,7 +157,7 @@ def run_loop(
             step * dt, Xv, Vv, q, qd, T, Td, z0[step], Av, qa, Ta, P, F_all, d_all, zb_all,
             M, C, K, Fg, omega2, crail, Phi, amp, theta_scale, wheel_s0, speed,
             kf, cf, preloaded, Pc, k2, slab_of, Xf, Ms, Om2, cslab, Kiso, Ciso, G,
-            gen, sgen, Yw_s,
+            gen, sgen, Yw_s, forces,
         )  # fmt: skip
         for j in range(4):
             if P[j] == 0.0:
@@ -184,7 +185,8 @@ def run_loop(
                 out_zr[r, m] = d_all[i] + zb_all[i]
         if step % 64 == 0 or step == n_steps:
             for a in range(10):
-                if not np.isfinite(Xv[a]) or abs(Xv[a]) > 1.0:
+                runaway = forces.shape[0] == 0 and abs(Xv[a]) > 1.0  # > 1 m or 1 rad
+                if not np.isfinite(Xv[a]) or runaway:
                     return step + 1, a
             for k in range(NM):
                 if not np.isfinite(q[k]):

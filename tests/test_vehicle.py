@@ -19,7 +19,7 @@ def hand_written(v: Vehicle):
     K[0, [0, 2, 4]] = [2 * ks, -ks, -ks]
     # carbody pitch: Jc β̈c + 2Ksz lc² βc + Ksz lc (Zt1 − Zt2)
     K[1, [1, 2, 4]] = [2 * ks * lc**2, ks * lc, -ks * lc]
-    for b, (zt, bt, sgn, w1, w2) in enumerate(((2, 3, +1, 6, 7), (4, 5, -1, 8, 9))):
+    for zt, bt, sgn, w1, w2 in ((2, 3, +1, 6, 7), (4, 5, -1, 8, 9)):
         # bogie bounce: Mt Z̈t + (2Kpz + Ksz) Zt − Ksz (Zc ∓ lc βc) − Kpz (Zw1 + Zw2)
         K[zt, [0, 1, zt, w1, w2]] = [-ks, sgn * ks * lc, 2 * kp + ks, -kp, -kp]
         # bogie pitch: Jt β̈t + 2Kpz lt² βt + Kpz lt (Zw1 − Zw2)

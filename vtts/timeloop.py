@@ -127,8 +127,9 @@ def run_loop(
 
     ``forces`` is empty for Hertz contact, or the four wheel forces (N) to
     apply as constant moving loads instead (used to validate the rail against
-    Frýba's closed form). Returns ``(status, dof)``: status 0 = done; k > 0 = non-finite or runaway state found at
-    step k − 1, ``dof`` the index into [vehicle, rail, slab] that went bad.
+    Frýba's closed form). Returns ``(status, dof)``: status 0 = done; k > 0 =
+    non-finite or runaway state found at step k − 1, ``dof`` the index into
+    [vehicle, rail, slab] that went bad.
     """
     N, NM = Phi.shape
     nsd = T.shape[0]

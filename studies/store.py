@@ -116,7 +116,7 @@ class StudyStore:
             path = self.histories_dir / f"{stem}.npz"
             _atomic_write(path, None, writer=lambda fh: np.savez(fh, **histories))
         path = self.samples_dir / f"{stem}.json"
-        _atomic_write(path, json.dumps(record, sort_keys=True).encode())
+        _atomic_write(path, json.dumps(record).encode())  # keeps the model's output order
         return path
 
     # ------------------------------------------------------------ reading

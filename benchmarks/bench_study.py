@@ -1,0 +1,201 @@
+"""Overhead of the study machinery per sample (scheduling + storing), vs model time.
+
+Runs a fake model that burns a fixed CPU time per sample through
+:func:`studies.run_study` and reports, as medians over repeats,
+
+    overhead per sample = (n_jobs * evaluation wall time - sum of model times) / samples
+
+for n_jobs = 1 (everything in this process) and n_jobs = 2 (loky, workers warmed
+up first; the one-off worker start is reported separately), plus the pieces: one
+atomic record write, one progress update, planning one sample of ``tts_doe``.
+With ``--real N`` it also times N samples of the real pipeline (or ``run_global``
+while the pipeline does not exist) through the same runner.
+
+    python benchmarks/bench_study.py [--model-time 0.2] [--samples 20] [--repeats 3] [--real 2]
+    python benchmarks/bench_study.py --tts-doe        # the full shipped tts_doe, n_jobs=2
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+import json
+import os
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+from studies import load_results, load_study, parse_study, run_study  # noqa: E402
+from studies.progress import Progress  # noqa: E402
+from studies.samples import build_samples  # noqa: E402
+from studies.store import StudyStore  # noqa: E402
+
+STUDY = """
+[study]
+name = "bench"
+sampler = "lhs"
+samples = {samples}
+seed = {seed}
+{model}
+[parameters]
+speed_kmh = {{ low = 60, high = 160 }}
+"slab.support_stiffness" = {{ low = 3e6, high = 15e6, scale = "log" }}
+direction = {{ levels = ["FST->MRT", "MRT->FST"] }}
+[fixed]
+"irregularity.seed" = 0
+"""
+
+
+def timed_run(root: Path, samples: int, seed: int, n_jobs: int, model: str | None):
+    """One fresh study run; returns (evaluation wall s, sum of model times s, summary)."""
+    spec = f'model = "{model}"' if model else ""
+    definition = parse_study(STUDY.format(samples=samples, seed=seed, model=spec))
+    with contextlib.redirect_stderr(io.StringIO()):  # the bar is drawn, off screen
+        summary = run_study(definition, root, n_jobs=n_jobs, progress=True)
+    table, _ = load_results(root / "bench")
+    return summary.wall_time_s, float(table["wall_time_s"].sum()), summary
+
+
+def overhead(samples: int, n_jobs: int, repeats: int, model_time: float) -> dict:
+    os.environ["FAKE_MODEL_TIME_S"] = str(model_time)
+    model = "tests.studies.fake_model:busy"
+    per_sample, walls = [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        if n_jobs > 1:  # start and warm the loky workers (imports) outside the timing
+            t0 = time.perf_counter()
+            timed_run(Path(tmp) / "warm", 2 * n_jobs, 999, n_jobs, model)
+            warm = time.perf_counter() - t0
+        for r in range(repeats):
+            wall, model_sum, _ = timed_run(Path(tmp) / f"r{r}", samples, r, n_jobs, model)
+            walls.append(wall)
+            per_sample.append((n_jobs * wall - model_sum) / samples)
+    out = {"n_jobs": n_jobs, "overhead_s": statistics.median(per_sample), "wall_s": walls}
+    if n_jobs > 1:
+        out["warm_up_s"] = warm
+    return out
+
+
+def piece_costs() -> dict:
+    record = {
+        "sample": 1,
+        "scenario_key": "0123456789abcdef",
+        "status": "ok",
+        "outputs": {f"output_{i}": 1.0 / (i + 1) for i in range(40)},
+        "inputs": {"speed_kmh": 100.0, "direction": "FST->MRT"},
+        "error": None,
+        "traceback": None,
+        "wall_time_s": 1.0,
+        "code_version": "0.1.0+gabc",
+    }
+    with tempfile.TemporaryDirectory() as tmp:
+        store = StudyStore(Path(tmp) / "s")
+        store.samples_dir.mkdir(parents=True)
+        times = []
+        for i in range(200):
+            t0 = time.perf_counter()
+            store.write_record({**record, "sample": i})
+            times.append(time.perf_counter() - t0)
+    write = statistics.median(times)
+    with contextlib.redirect_stderr(io.StringIO()):
+        bar = Progress("bench", 2000)
+        t0 = time.perf_counter()
+        for _ in range(2000):
+            bar.update("ok")
+        bar.close()
+    update = (time.perf_counter() - t0) / 2000
+    tts = load_study(REPO / "studies" / "tts_doe.toml")
+    t0 = time.perf_counter()
+    build_samples(tts)
+    plan = (time.perf_counter() - t0) / tts.samples
+    return {"write_record_s": write, "progress_update_s": update, "plan_per_sample_s": plan}
+
+
+def real_model(samples: int) -> dict | None:
+    import vtts
+
+    if not (hasattr(vtts, "run_pipeline") or hasattr(vtts, "run_global")):
+        return None
+    name = "run_pipeline" if hasattr(vtts, "run_pipeline") else "run_global"
+    with tempfile.TemporaryDirectory() as tmp:
+        wall, model_sum, summary = timed_run(Path(tmp), samples, 0, 1, None)
+        records = [json.loads(p.read_text()) for p in (Path(tmp) / "bench/samples").glob("*")]
+    return {
+        "model": name,
+        "samples": samples,
+        "ok": summary.ok,
+        "model_s": model_sum / samples,
+        "overhead_s": (wall - model_sum) / samples,
+        "errors": sorted({r["error"] for r in records if r["error"]}),
+    }
+
+
+def tts_doe(n_jobs: int) -> None:
+    """The shipped 128-sample study end to end on the real model (into a temp dir)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        summary = run_study(REPO / "studies" / "tts_doe.toml", tmp, n_jobs=n_jobs)
+        total = time.perf_counter() - t0
+        table, _ = load_results(Path(tmp) / "tts_doe")
+    print(summary.line())
+    print(
+        f"tts_doe on n_jobs={n_jobs}: {total:.0f} s total (budget 600 s), "
+        f"model median {table['wall_time_s'].median():.2f} s/sample"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--model-time", type=float, default=0.2, help="fake model CPU s/sample")
+    parser.add_argument("--samples", type=int, default=20)
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--real", type=int, default=2, help="real-model samples (0 = skip)")
+    parser.add_argument("--tts-doe", action="store_true", help="run the full tts_doe instead")
+    args = parser.parse_args()
+    os.chdir(REPO)  # the fake model is imported as tests.studies.fake_model
+    if args.tts_doe:
+        tts_doe(n_jobs=2)
+        return
+
+    t = args.model_time
+    print(
+        f"fake model: {t * 1e3:.0f} ms CPU per sample, {args.samples} samples, "
+        f"median of {args.repeats} runs"
+    )
+    for n_jobs in (1, 2):
+        r = overhead(args.samples, n_jobs, args.repeats, t)
+        walls = ", ".join(f"{w:.2f}" for w in r["wall_s"])
+        print(
+            f"  n_jobs={n_jobs}: overhead {r['overhead_s'] * 1e3:7.2f} ms/sample = "
+            f"{100 * r['overhead_s'] / t:5.2f} % of {t * 1e3:.0f} ms, "
+            f"{100 * r['overhead_s'] / 1.0:5.2f} % of a 1 s model  (walls {walls} s)"
+        )
+        if "warm_up_s" in r:
+            print(f"           worker start + imports, once per run: {r['warm_up_s']:.2f} s")
+    p = piece_costs()
+    print(
+        f"pieces: atomic record write (fsync) {p['write_record_s'] * 1e3:.2f} ms, "
+        f"progress update {p['progress_update_s'] * 1e6:.0f} us, "
+        f"planning (design + validate) {p['plan_per_sample_s'] * 1e3:.2f} ms per tts_doe sample"
+    )
+    if args.real:
+        r = real_model(args.real)
+        if r is None:
+            print("real model: vtts has neither run_pipeline nor run_global yet")
+        else:
+            print(
+                f"real model vtts.{r['model']}: {r['ok']}/{r['samples']} ok, "
+                f"{r['model_s']:.2f} s/sample, overhead {r['overhead_s'] * 1e3:.1f} ms/sample "
+                f"= {100 * r['overhead_s'] / r['model_s']:.2f} %"
+            )
+            for e in r["errors"]:
+                print(f"  error: {e}")
+
+
+if __name__ == "__main__":
+    main()

@@ -30,7 +30,7 @@ from studies.progress import Progress
 from studies.samples import build_samples
 from studies.store import StudyStore
 
-__all__ = ["RunSummary", "run_study", "plan_study", "BACKENDS"]
+__all__ = ["RunSummary", "run_study", "plan_study", "pending", "BACKENDS"]
 
 BACKENDS = ("loky", "dask")
 
@@ -169,10 +169,7 @@ def run_study(
     with store.lock():
         store.write_definition(definition)
         store.write_design(samples)
-        records = store.records()
-        todo = [
-            s for s in samples if not _done(records.get((s.index, s.key)), definition, retry_failed)
-        ]
+        todo = pending(samples, store.records(), definition, retry_failed)
         t0 = time.perf_counter()
         with Progress(definition.name, len(todo), enabled=progress) as bar:
             try:
@@ -209,10 +206,16 @@ def _evaluate(todo, definition, store, bar, backend, scheduler, n_jobs) -> None:
             bar.update(record["status"])
 
 
-def _done(record: dict | None, definition: StudyDefinition, retry_failed: bool) -> bool:
-    if record is None or record.get("model") != definition.model:
-        return False
-    return record["status"] == "ok" or not retry_failed
+def pending(samples, records: dict, definition: StudyDefinition, retry_failed=False) -> list:
+    """The samples a run must evaluate: no record for their (index, scenario key)
+    from this definition's model, or a failed one when ``retry_failed``."""
+
+    def done(record: dict | None) -> bool:
+        if record is None or record.get("model") != definition.model:
+            return False
+        return record["status"] == "ok" or not retry_failed
+
+    return [s for s in samples if not done(records.get((s.index, s.key)))]
 
 
 def _record(result: dict, sample, definition: StudyDefinition) -> dict:

@@ -96,13 +96,13 @@ def _error(message: str) -> int:
 
 def _run(args) -> int:
     from studies.definition import StudyError, load_study
-    from studies.runner import plan_study, run_study
+    from studies.runner import run_study
     from studies.store import StudyBusyError
 
     try:
         definition = load_study(args.study)
         if args.dry_run:
-            return _dry_run(definition, args.out, plan_study)
+            return _dry_run(definition, args.out, args.retry_failed)
         summary = run_study(
             definition,
             args.out,
@@ -120,15 +120,14 @@ def _run(args) -> int:
     return 1 if summary.failed else 0
 
 
-def _dry_run(definition, root, plan_study) -> int:
+def _dry_run(definition, root, retry_failed: bool) -> int:
+    from studies.runner import pending, plan_study
+
     definition, samples, store = plan_study(definition, root)
-    records = store.records()
-    stored = sum(
-        1 for s in samples if records.get((s.index, s.key), {}).get("model", 0) == definition.model
-    )
+    todo = len(pending(samples, store.records(), definition, retry_failed))
     print(
         f"{definition.name}: valid; {definition.sampler}, {len(samples)} samples, "
-        f"{stored} already stored, {len(samples) - stored} to run -> {store.path}"
+        f"{len(samples) - todo} already stored, {todo} to run -> {store.path}"
     )
     return 0
 

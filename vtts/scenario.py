@@ -206,7 +206,7 @@ class Slab:
     support_stiffness: float = 6.9e6
     support_damping: float = 7.5e4
     support_spacing: float = 1.25
-    n_elastic_modes: int = 8
+    n_elastic_modes: int = 16
     damping_ratio: float = 0.0
 
     @property

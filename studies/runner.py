@@ -17,8 +17,11 @@ from __future__ import annotations
 
 import contextlib
 import datetime
+import math
 import os
+import socket
 import time
+from concurrent.futures import BrokenExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,6 +32,7 @@ from studies.evaluate import evaluate_sample, resolve_model
 from studies.progress import Progress
 from studies.samples import build_samples
 from studies.store import StudyStore
+from studies.version import code_version
 
 __all__ = ["RunSummary", "run_study", "plan_study", "pending", "BACKENDS"]
 
@@ -178,8 +182,9 @@ def run_study(
                 interrupted = False
             except KeyboardInterrupt:
                 interrupted = True
-        wall = time.perf_counter() - t0
-        table = store.consolidate(definition)
+            finally:  # also when the backend fails: the table shows what is stored
+                wall = time.perf_counter() - t0
+                table = store.consolidate(definition)
     ok = int((table["status"] == "ok").sum()) if len(table) else 0
     return RunSummary(
         name=definition.name,
@@ -196,14 +201,64 @@ def run_study(
 
 
 def _evaluate(todo, definition, store, bar, backend, scheduler, n_jobs) -> None:
-    """Run the pending samples; store each record the moment it comes back."""
+    """Run the pending samples; store each record the moment it comes back.
+
+    If a loky worker dies (segfault, out of memory), joblib aborts every task in
+    flight. The samples handed out but not returned are then rerun one at a time,
+    each in a worker of its own: the one that kills its worker again is recorded
+    as failed, and the rest of the study goes on.
+    """
     by_index = {s.index: s for s in todo}
-    with _backend(backend, scheduler, n_jobs) as jobs:
-        tasks = (delayed(evaluate_sample)(definition.model, s.index, s.scenario) for s in todo)
-        for result in Parallel(n_jobs=jobs, return_as="generator_unordered")(tasks):
-            record = _record(result, by_index[result["sample"]], definition)
-            store.write_record(record, result["histories"])
-            bar.update(record["status"])
+    remaining = list(todo)
+
+    def store_result(result: dict) -> None:
+        record = _record(result, by_index[result["sample"]], definition)
+        store.write_record(record, result["histories"])
+        bar.update(record["status"])
+        done.add(result["sample"])
+
+    while remaining:
+        started, done = [], set()
+
+        def tasks(samples=remaining, started=started):
+            for s in samples:
+                started.append(s)  # joblib pulls a task when it dispatches it
+                yield delayed(evaluate_sample)(definition.model, s.index, s.scenario)
+
+        try:
+            with _backend(backend, scheduler, n_jobs) as jobs:
+                for result in Parallel(n_jobs=jobs, return_as="generator_unordered")(tasks()):
+                    store_result(result)
+            return
+        except BrokenExecutor:
+            if backend != "loky":
+                raise
+            for s in [s for s in started if s.index not in done]:
+                store_result(_isolated(definition.model, s))
+            remaining = [s for s in remaining if s.index not in done]
+
+
+def _isolated(model: str | None, sample) -> dict:
+    """Evaluate one sample alone in a loky worker; a dead worker becomes a failure."""
+    try:
+        with parallel_config(backend="loky"):
+            return Parallel(n_jobs=2)(
+                [delayed(evaluate_sample)(model, sample.index, sample.scenario)]
+            )[0]
+    except BrokenExecutor as exc:
+        return {
+            "sample": sample.index,
+            "status": "failed",
+            "outputs": {},
+            "histories": {},
+            "error": "WorkerDied: the worker process died evaluating this sample "
+            "(segmentation fault or out of memory?)",
+            "traceback": f"{type(exc).__name__}: {exc}",
+            "wall_time_s": math.nan,
+            "code_version": code_version(),
+            "host": socket.gethostname(),
+            "pid": None,
+        }
 
 
 def pending(samples, records: dict, definition: StudyDefinition, retry_failed=False) -> list:

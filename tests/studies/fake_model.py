@@ -8,18 +8,20 @@ Environment variables (read at call time):
 - ``FAKE_MODEL_SLEEP_S``: seconds :func:`slow` sleeps (default 0.1);
 - ``FAKE_MODEL_LOG``: file :func:`slow` appends each evaluated scenario key to;
 - ``FAKE_MODEL_TIME_S``: seconds of CPU :func:`busy` burns (default 0.05);
-- ``FAKE_MODEL_FAIL``: when set, :func:`flaky` fails above 140 km/h.
+- ``FAKE_MODEL_FAIL``: when set, :func:`flaky` fails above 140 km/h;
+- ``FAKE_MODEL_SAFE_PID``: the one process :func:`crash` never kills (the test's).
 """
 
 from __future__ import annotations
 
 import math
 import os
+import signal
 import time
 
 import numpy as np
 
-__all__ = ["evaluate", "slow", "failing", "flaky", "busy", "with_history"]
+__all__ = ["evaluate", "slow", "failing", "flaky", "busy", "with_history", "crash"]
 
 
 def evaluate(scenario) -> dict:
@@ -81,3 +83,13 @@ def with_history(scenario) -> dict:
     out = evaluate(scenario)
     out["stress_history_mpa"] = out["max_stress_mpa"] * np.sin(np.linspace(0.0, 3.0, 5))
     return out
+
+
+def crash(scenario) -> dict:
+    """:func:`evaluate`, but above 140 km/h kills its own process (like a segfault),
+    unless it is the process ``FAKE_MODEL_SAFE_PID`` (then it raises)."""
+    if scenario.speed_kmh > 140.0:
+        if os.getpid() == int(os.environ.get("FAKE_MODEL_SAFE_PID", "-1")):
+            raise RuntimeError("crash() called in the protected process")
+        os.kill(os.getpid(), signal.SIGKILL)
+    return evaluate(scenario)

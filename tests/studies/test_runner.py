@@ -77,6 +77,19 @@ def test_failing_sample_is_recorded_and_the_others_finish(make_study, tmp_path):
     assert failed["max_stress_mpa"].isna().all()
 
 
+def test_sample_that_kills_its_worker_is_recorded_and_the_others_finish(
+    make_study, tmp_path, monkeypatch
+):
+    monkeypatch.setenv("FAKE_MODEL_SAFE_PID", str(os.getpid()))
+    summary = run_study(make_study(samples=6, model="crash"), tmp_path, n_jobs=2, progress=False)
+    table, _ = load_results(tmp_path / "fake")
+    dead = table["speed_kmh"] > 140
+    assert dead.any() and len(table) == 6 and summary.pending == 0
+    assert (table.loc[dead, "status"] == "failed").all()
+    assert table.loc[dead, "error"].str.startswith("WorkerDied").all()
+    assert (table.loc[~dead, "status"] == "ok").all()
+
+
 def test_rerun_skips_failed_unless_retry_failed(make_study, tmp_path, monkeypatch):
     path = make_study(samples=16, model="flaky")
     monkeypatch.setenv("FAKE_MODEL_FAIL", "1")

@@ -29,7 +29,7 @@ from joblib import Parallel, delayed, parallel_config
 
 from studies.definition import StudyDefinition, StudyError, load_study
 from studies.evaluate import evaluate_sample, resolve_model
-from studies.progress import Progress
+from studies.progress import Progress, format_duration
 from studies.samples import build_samples
 from studies.store import StudyStore
 from studies.version import code_version
@@ -78,8 +78,6 @@ class RunSummary:
 
     def line(self) -> str:
         """The one-line summary printed at the end of a run."""
-        from studies.progress import format_duration
-
         state = "interrupted" if self.interrupted else "done"
         text = (
             f"{self.name}: {state}: {self.ok} ok, {self.failed} failed"

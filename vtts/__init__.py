@@ -39,7 +39,16 @@ __all__ = [
     "Vehicle",
 ]
 
+from vtts import fatigue, irregularity  # noqa: E402
 from vtts.global_model import run_global  # noqa: E402
+from vtts.irregularity import cosine_dip, settlement_step  # noqa: E402
 from vtts.result import GlobalResult  # noqa: E402
 
-__all__ += ["GlobalResult", "run_global"]
+__all__ += [
+    "GlobalResult",
+    "cosine_dip",
+    "fatigue",
+    "irregularity",
+    "run_global",
+    "settlement_step",
+]

@@ -75,7 +75,7 @@ def simulate_model(model: Model, moving_forces: np.ndarray | None = None) -> Glo
     t0 = time.perf_counter()
     status, dof = run_loop(
         sc.solver.time_step, sc.solver.psi, sc.solver.phi, model.n_steps, dec,
-        v.M, v.C, v.K, v.Fg, model.omega**2, model.rail_damping, model.phi_fastener,
+        v.M, v.C, v.K, v.Fg, model.omega**2, model.rail_damping, model.running_order,
         np.sqrt(2.0 / (sc.rail.mass_per_length * lay.length)), np.pi / lay.length,
         model.wheel_s0, model.speed,
         lay.stiffness, lay.damping, sc.fastener.seat == "preloaded",

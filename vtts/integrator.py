@@ -11,6 +11,7 @@ one evaluation of the forces.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -52,6 +53,7 @@ def _radius(omega_dt: float, psi: float, phi: float) -> float:
     return float(np.max(np.abs(np.linalg.eigvals(amplification_matrix(omega_dt, psi, phi)))))
 
 
+@lru_cache(maxsize=64)
 def stability_limit(psi: float = 0.5, phi: float = 0.5, tol: float = 1e-10) -> float:
     """Largest ωΔt with spectral radius ≤ 1 (2 for ψ = φ = 1/2), –.
 

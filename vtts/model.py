@@ -16,6 +16,7 @@ from vtts.contact import hertz_constant, hertz_stiffness
 from vtts.errors import ScenarioError
 from vtts.integrator import stability_limit
 from vtts.rail import rail_frequencies, rail_mode_shapes
+from vtts.rail_transform import max_modes
 from vtts.scenario import Scenario
 from vtts.slab import slab_frequencies, slab_mode_shapes
 from vtts.track import TrackLayout, build_layout
@@ -82,6 +83,13 @@ class Model:
     n_steps: int
 
     @property
+    def running_order(self) -> np.ndarray:
+        """Index of each fastener (track order) on the running-coordinate grid, –."""
+        n = self.layout.n_fasteners
+        i = np.arange(n, dtype=np.int64)
+        return i if self.scenario.direction == "FST->MRT" else n - 1 - i
+
+    @property
     def n_modes(self) -> int:
         """NM, –."""
         return len(self.omega)
@@ -130,6 +138,8 @@ def build_model(sc: Scenario) -> Model:
             f">= {MIN_MODES_PER_BAY:g} × L/a = {int(np.ceil(MIN_MODES_PER_BAY * n_bays))} modes "
             f"for {L:g} m of rail at {sc.fastener.spacing:g} m spacing (or 0 = automatic)",
         )
+    if nm > max_modes(n_bays):
+        raise ScenarioError("rail.n_modes", nm, f"<= 2 L/a − 1 = {max_modes(n_bays)}")
     veh = assemble_vehicle(sc.vehicle)
     offsets = wheel_offsets(sc.vehicle)
     # trailing wheel entry_clearance inside the entry end; leading wheel stops

@@ -1,11 +1,10 @@
 """The compiled time loop: Zhai's explicit scheme over the coupled vehicle–track model.
 
-Free of I/O and allocation inside the loop. Per step the cost is one pass over
-the rail's fastener mode-shape matrix Φ (N × NM): for fastener i the row Φi
-gives the rail displacement and velocity at the fastener (two dot products),
-the fastener force follows, and the same row — still in cache — spreads that
-force back onto the modes (an axpy). Mode shapes at the moving wheels come
-from the angle-addition recurrence for sin(kθ), not from NM sine calls.
+Free of I/O. Per step the rail ↔ fastener coupling costs three discrete sine
+transforms (rail displacement and velocity at the fasteners, generalised
+fastener forces; :mod:`vtts.rail_transform`) instead of dense N × NM products.
+Mode shapes at the moving wheels come from the angle-addition recurrence for
+sin(kθ), not from NM sine calls.
 """
 
 from __future__ import annotations
@@ -13,30 +12,30 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from vtts.rail_transform import fasteners_to_modal, modal_to_fasteners
+
 __all__ = ["run_loop"]
 
 
 @njit(cache=True, fastmath={"reassoc", "contract", "nsz"})
 def _accelerations(
     t, Xv, Vv, q, qd, T, Td, z0, Av, qa, Ta, P, Frec_all, d_all, zb_all,
-    M, C, K, Fg, omega2, crail, Phi, amp, theta_scale, wheel_s0, speed,
+    M, C, K, Fg, omega2, crail, perm, amp, theta_scale, wheel_s0, speed,
     kf, cf, preloaded, Pc, k2, slab_of, Xf, Ms, Om2, cslab, Kiso, Ciso, G,
-    gen, sgen, Yw_s, forces,
+    gen, sgen, Yw_s, forces, work, zr_run, vr_run, F_run,
 ):  # fmt: skip
-    N, NM = Phi.shape
+    N = perm.shape[0]
+    NM = q.shape[0]
     ns2 = Om2.shape[0]
     n_slabs = Kiso.shape[0]
-    for k in range(NM):
-        gen[k] = 0.0
     for k in range(sgen.shape[0]):
         sgen[k] = 0.0
+    modal_to_fasteners(q, amp, work, zr_run)  # Zr at the fasteners (running order)
+    modal_to_fasteners(qd, amp, work, vr_run)  # Żr
     # fasteners: F = kf (Zr − Zb) + cf (Żr − Żb), compression positive (spec §1.2)
     for i in range(N):
-        zr = 0.0
-        vr = 0.0
-        for k in range(NM):
-            zr += Phi[i, k] * q[k]
-            vr += Phi[i, k] * qd[k]
+        zr = zr_run[perm[i]]
+        vr = vr_run[perm[i]]
         zb = 0.0
         vb = 0.0
         sl = slab_of[i]
@@ -55,11 +54,11 @@ def _accelerations(
         Frec_all[i] = F
         d_all[i] = d
         zb_all[i] = zb
-        for k in range(NM):
-            gen[k] -= F * Phi[i, k]
+        F_run[perm[i]] = -F  # the fasteners push the rail up
         if sl >= 0:
             for m in range(ns2):
                 sgen[sl * ns2 + m] += F * Xf[i, m]
+    fasteners_to_modal(F_run, amp, gen)  # −Σ Fi Yk(xi)
     # wheels: Yk(s) = amp sin(kθ), θ = π s / L, by angle addition
     for j in range(4):
         th = theta_scale * (wheel_s0[j] + speed * t)
@@ -118,7 +117,7 @@ def _zhai(x, v, a, a_prev, dt, psi, phi):
 @njit(cache=True)
 def run_loop(
     dt, psi, phi, n_steps, decimation,
-    M, C, K, Fg, omega2, crail, Phi, amp, theta_scale, wheel_s0, speed,
+    M, C, K, Fg, omega2, crail, perm, amp, theta_scale, wheel_s0, speed,
     kf, cf, preloaded, Pc, k2, slab_of, Xf, Ms, Om2, cslab, Kiso, Ciso, G, z0,
     Xv, q, T, Vv, qd, Td, rec, forces,
     out_P, out_F, out_d, out_zr, out_zb, out_Xv, Fmax, Fmin, dmax, dmin, loss_steps,
@@ -131,7 +130,8 @@ def run_loop(
     non-finite or runaway state found at step k − 1, ``dof`` the index into
     [vehicle, rail, slab] that went bad.
     """
-    N, NM = Phi.shape
+    N = perm.shape[0]
+    NM = q.shape[0]
     nsd = T.shape[0]
     Av = np.zeros(10)
     qa = np.zeros(NM)
@@ -146,6 +146,10 @@ def run_loop(
     gen = np.zeros(NM)
     sgen = np.zeros(nsd)
     Yw_s = np.zeros((4, NM))
+    work = np.zeros(N)
+    zr_run = np.zeros(N)
+    vr_run = np.zeros(N)
+    F_run = np.zeros(N)
     n_rec = rec.shape[0]
     for step in range(n_steps + 1):
         if step > 0:
@@ -156,9 +160,9 @@ def run_loop(
             _zhai(T, Td, Ta, Ta0, dt, p, f)
         _accelerations(
             step * dt, Xv, Vv, q, qd, T, Td, z0[step], Av, qa, Ta, P, F_all, d_all, zb_all,
-            M, C, K, Fg, omega2, crail, Phi, amp, theta_scale, wheel_s0, speed,
+            M, C, K, Fg, omega2, crail, perm, amp, theta_scale, wheel_s0, speed,
             kf, cf, preloaded, Pc, k2, slab_of, Xf, Ms, Om2, cslab, Kiso, Ciso, G,
-            gen, sgen, Yw_s, forces,
+            gen, sgen, Yw_s, forces, work, zr_run, vr_run, F_run,
         )  # fmt: skip
         for j in range(4):
             if P[j] == 0.0:

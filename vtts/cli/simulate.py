@@ -1,0 +1,125 @@
+"""``vtts simulate``: one scenario (both running directions) through the global model."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+import tomllib
+from pathlib import Path
+
+__all__ = ["register", "parse_assignments"]
+
+_EPILOG = """\
+examples:
+  vtts simulate --out results/paper_case
+  vtts simulate --set speed_kmh=140 --set slab.support_stiffness=8e6 --out results/s140
+  vtts simulate --config my_case.toml --single-direction --local --out results/mine
+  vtts simulate --set fastener.seat=preloaded --set irregularity=none --out results/smooth
+"""
+
+
+def parse_value(text: str):
+    """TOML scalar if it parses (numbers, booleans, quoted strings), else the raw text;
+    ``none`` → None (e.g. ``irregularity=none`` for a smooth rail)."""
+    if text.strip().lower() == "none":
+        return None
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def parse_assignments(items: list[str] | None) -> dict:
+    """``["a.b=1", "direction=MRT->FST"]`` → ``{"a.b": 1, "direction": "MRT->FST"}``."""
+    out = {}
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise SystemExit(f"--set expects KEY=VALUE (dotted scenario path), got {item!r}")
+        out[key.strip()] = parse_value(value.strip())
+    return out
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "simulate",
+        help="run one scenario through the global (and optionally local) model",
+        description=(
+            "Run the vehicle–track transition model for one scenario — by default the "
+            "paper's case (120 km/h, FST->MRT, spec defaults) — in its direction and the "
+            "opposite one, and write results, summary.json and the paper's Figs 7–10."
+        ),
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("--config", type=Path, help="scenario TOML (partial files keep defaults)")
+    p.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        help="override a scenario field by dotted path (repeatable)",
+    )
+    p.add_argument("--out", type=Path, required=True, help="output directory")
+    p.add_argument(
+        "--single-direction",
+        action="store_true",
+        help="run only the scenario's own direction (default: both, as in the paper)",
+    )
+    p.add_argument(
+        "--local",
+        action="store_true",
+        help="also run the clip FE model and fatigue (the whole pipeline) and write its outputs",
+    )
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from vtts.plots import write_global_figures
+    from vtts.scenario import DIRECTIONS, Scenario
+
+    sc = Scenario.from_toml(args.config) if args.config else Scenario()
+    sc = sc.replace(**parse_assignments(args.set)).validate()
+    directions = [sc.direction]
+    if not args.single_direction:
+        directions += [d for d in DIRECTIONS if d != sc.direction]
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    sc.to_toml(out / "scenario.toml")
+    results = {}
+    for direction in directions:
+        s = sc.replace(direction=direction)
+        tag = direction.replace("->", "_to_")
+        t0 = time.perf_counter()
+        if args.local:
+            from vtts.pipeline import run_pipeline
+
+            pr = run_pipeline(s)
+            g, summary = pr.global_result, pr.summary()
+            pr.local.write(out / tag / "local")
+        else:
+            from vtts.global_model import run_global
+
+            g = run_global(s)
+            summary = g.summary()
+        wall = time.perf_counter() - t0
+        (out / tag).mkdir(parents=True, exist_ok=True)
+        g.save(out / tag / "global.npz")
+        (out / tag / "summary.json").write_text(json.dumps(summary, indent=2))
+        results[direction] = g
+        head = (
+            f"{direction}: {wall:.2f} s | max P {summary['max_wheel_rail_force_kn']:.1f} kN | "
+            f"FR1 {summary['fastener_force_amplitude_kn_FR1']:.1f} kN | "
+            f"FL1 tension {summary['fastener_tension_max_kn_FL1']:.1f} kN | "
+            f"seat lift-off: {summary['rail_seat_lift_off'] or 'none'}"
+        )
+        if args.local:
+            head += (
+                f" | worst clip {summary['worst_clip']}: {summary['max_stress_mpa']:.0f} MPa, "
+                f"life {summary['life_days_rainflow']:.0f} d (rainflow), "
+                f"{summary['life_days_paper_rule']:.0f} d (paper rule)"
+            )
+        print(head)
+    for path in write_global_figures(results, out):
+        print(f"wrote {path}")
+    return 0

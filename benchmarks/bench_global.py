@@ -52,10 +52,8 @@ def main() -> None:
     run_global(sc)
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
-    print(
-        f"  peak Python allocations during a run: {peak / 2**20:.1f} MiB; "
-        f"process max RSS so far: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB"
-    )
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"  peak Python allocations during a run: {peak / 2**20:.1f} MiB; max RSS {rss:.0f} MiB")
     dec = sc.replace(**{"output.decimation": 10})
     tracemalloc.start()
     run_global(dec)

@@ -13,7 +13,6 @@ so they fold onto it. Uses scipy.fft inside numba (rocket-fft).
 
 from __future__ import annotations
 
-import numpy as np
 import scipy.fft
 from numba import njit
 

@@ -56,7 +56,7 @@ __all__ = ["GPSurrogate", "features", "feature_names"]
 
 NU_CHOICES = (0.5, 1.5, 2.5, math.inf)
 _SELECT = (1.5, 2.5, math.inf)
-AMPLITUDE_BOUNDS = (1e-2, 1e2)  # σ_f² of the normalised output
+AMPLITUDE_BOUNDS = (1e-2, 1e4)  # σ_f² of the normalised output (a smooth trend needs ≫ 1)
 EXTRAPOLATION_MARGIN = 0.05  # unit coordinates beyond the training range before warning
 _CHUNK = 8192  # rows per kernel block in predictions
 
@@ -260,6 +260,12 @@ class GPSurrogate(RegressorMixin, BaseEstimator):
         self
         """
         zn = self._prepare(X, y)
+        # one BLAS thread: n x n factorisations are too small to gain from more,
+        # and on a busy machine the threads' spin-waits made fits 7x slower
+        with threadpool_limits(1, user_api="blas"):
+            return self._fit(zn)
+
+    def _fit(self, zn):
         candidates = _SELECT if self.nu == "select" else (float(self.nu),)
         fits = []
         for nu in candidates:
@@ -271,9 +277,7 @@ class GPSurrogate(RegressorMixin, BaseEstimator):
                 random_state=self.random_state,
                 normalize_y=False,
             )
-            # one BLAS thread: n x n factorisations are too small to gain from more,
-            # and on a busy machine the threads' spin-waits made fits 7x slower
-            with warnings.catch_warnings(), threadpool_limits(1, user_api="blas"):
+            with warnings.catch_warnings():
                 # bounds are checked below, with a message that says what they mean
                 warnings.simplefilter("ignore")
                 gpr.fit(self.F_train_, zn)
@@ -290,9 +294,10 @@ class GPSurrogate(RegressorMixin, BaseEstimator):
             self.F_train_.shape[1], nu, self.length_scale_bounds, self.noise_bounds, values
         )
         gpr = GaussianProcessRegressor(kernel=kernel, optimizer=None, normalize_y=False)
-        gpr.fit(self.F_train_, zn)
-        self.log_marginal_likelihood_by_nu_ = {str(nu): gpr.log_marginal_likelihood_value_}
-        self._finish(gpr, nu, zn)
+        with threadpool_limits(1, user_api="blas"):
+            gpr.fit(self.F_train_, zn)
+            self.log_marginal_likelihood_by_nu_ = {str(nu): gpr.log_marginal_likelihood_value_}
+            self._finish(gpr, nu, zn)
         return self
 
     def _finish(self, gpr, nu, zn):
@@ -321,7 +326,7 @@ class GPSurrogate(RegressorMixin, BaseEstimator):
                 f"hyperparameter(s) at an optimiser bound: {worrying}; widen the bounds or "
                 "check the data",
                 SurrogateQualityWarning,
-                stacklevel=3,
+                stacklevel=4,
             )
         # closed-form leave-one-out (R&W eq. 5.12), on the GP scale z
         mean_n, var_n = loo_residuals(gpr.L_, zn)
@@ -338,7 +343,7 @@ class GPSurrogate(RegressorMixin, BaseEstimator):
                 f"{self.q2_threshold}: the surrogate is not good enough to replace the model "
                 "(add samples, see surrogates.propose)",
                 SurrogateQualityWarning,
-                stacklevel=3,
+                stacklevel=4,
             )
 
     def _at_bounds(self, amp, ls, noise, rtol=1e-2):

@@ -214,14 +214,23 @@ def sobol_indices_metamodel(
     X = sobol_sample(problem, n, seed)
     seq_paths, seq_boot = np.random.SeedSequence(seed).spawn(2)
     paths = PosteriorPaths(model, realisations, n_support, seed=seq_paths)
-    A, AB, B = _split(paths(X), problem.dimension)
+    Y = paths(X)
+    # centre each realisation, as SALib does: the first-order estimator is not
+    # shift-invariant and its variance grows with the output's mean
+    A, AB, B = _split(Y - Y.mean(axis=0), problem.dimension)
     S1_full, ST_full = _indices(A, AB, B)  # (d, R)
     rng = np.random.default_rng(seq_boot)
     captured = paths.captured_variance(X.iloc[rng.choice(len(X), min(256, len(X)), replace=False)])
     boot1, bootT = [], []
     for _ in range(bootstrap):
-        idx = rng.integers(0, n, n)
-        s1, st = _indices(A[idx], AB[idx], B[idx])
+        # an independent resample for each realisation, so that the R·B pooled
+        # estimates are R·B draws and not B draws repeated R times
+        idx = rng.integers(0, n, (n, realisations))
+        s1, st = _indices(
+            np.take_along_axis(A, idx, axis=0),
+            np.take_along_axis(AB, idx[:, None, :], axis=0),
+            np.take_along_axis(B, idx, axis=0),
+        )
         boot1.append(s1)
         bootT.append(st)
     boot1, bootT = np.stack(boot1, -1), np.stack(bootT, -1)  # (d, R, B)

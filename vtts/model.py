@@ -47,12 +47,12 @@ class Model:
         Yk at each fastener (running coordinate), 1/sqrt(kg).
     slab_shapes : ndarray, shape (N, NS2)
         Xn of the slab under each fastener (zeros on MRT), –.
-    slab_omega2 : ndarray, shape (NS2,)
-        Ωn², rad²/s².
-    slab_damping : ndarray, shape (NS2,)
+    slab_omega2 : ndarray, shape (n_slabs, NS2)
+        Ωn² of each slab, rad²/s².
+    slab_damping : ndarray, shape (n_slabs, NS2)
         2 ζs Ωn, 1/s.
-    slab_mass : float
-        Ms per rail, kg.
+    slab_mass : ndarray, shape (n_slabs,)
+        Ms per rail of each slab, kg.
     isolator_K, isolator_C : ndarray, shape (n_slabs, NS2, NS2)
         Modal isolator stiffness ks Σj X(ξj) X(ξj)ᵀ (N/m) and damping (N·s/m).
     contact_G : float
@@ -74,7 +74,7 @@ class Model:
     slab_shapes: np.ndarray
     slab_omega2: np.ndarray
     slab_damping: np.ndarray
-    slab_mass: float
+    slab_mass: np.ndarray
     isolator_K: np.ndarray
     isolator_C: np.ndarray
     contact_G: float
@@ -97,7 +97,7 @@ class Model:
     @property
     def n_slab_modes(self) -> int:
         """2 + NS, modes per slab, –."""
-        return len(self.slab_omega2)
+        return 2 + self.scenario.slab.n_elastic_modes
 
     @property
     def dt(self) -> float:
@@ -158,18 +158,23 @@ def build_model(sc: Scenario) -> Model:
     omega = rail_frequencies(L, sc.rail.bending_stiffness, sc.rail.mass_per_length, nm)
     phi_f = rail_mode_shapes(layout.s, L, sc.rail.mass_per_length, nm)
     ns2 = 2 + sc.slab.n_elastic_modes
+    ne = sc.slab.n_elastic_modes
     xi = layout.slab_xi()
-    on = layout.slab_of >= 0
     slab_shapes = np.zeros((layout.n_fasteners, ns2))
-    if on.any():
-        slab_shapes[on] = slab_mode_shapes(xi[on], sc.slab.length, sc.slab.n_elastic_modes)
-    Omega = slab_frequencies(
-        sc.slab.length, sc.slab.bending_stiffness, sc.slab.mass, sc.slab.n_elastic_modes
-    )
-    X_iso = slab_mode_shapes(layout.isolator_xi, sc.slab.length, sc.slab.n_elastic_modes)
-    K1 = sc.slab.support_stiffness * X_iso.T @ X_iso
-    C1 = sc.slab.support_damping * X_iso.T @ X_iso
     n_slabs = layout.n_slabs
+    Omega = np.zeros((n_slabs, ns2))
+    mass = sc.slab.mass / sc.slab.length * layout.slab_length  # Ms ∝ Ls, per rail
+    K_iso = np.zeros((n_slabs, ns2, ns2))
+    C_iso = np.zeros((n_slabs, ns2, ns2))
+    for j, ls in enumerate(layout.slab_length):
+        on = layout.slab_of == j
+        slab_shapes[on] = slab_mode_shapes(xi[on], ls, ne)
+        Omega[j] = slab_frequencies(ls, sc.slab.bending_stiffness, mass[j], ne)
+        iso = layout.isolator_slab == j
+        X = slab_mode_shapes(layout.isolator_xi[iso], ls, ne)
+        # Σj (ks Zs + cs Żs) X(xj): stiffer end isolators scale ks only
+        K_iso[j] = sc.slab.support_stiffness * X.T @ (layout.isolator_factor[iso][:, None] * X)
+        C_iso[j] = sc.slab.support_damping * X.T @ X
     model = Model(
         scenario=sc,
         layout=layout,
@@ -180,9 +185,9 @@ def build_model(sc: Scenario) -> Model:
         slab_shapes=slab_shapes,
         slab_omega2=Omega**2,
         slab_damping=2 * sc.slab.damping_ratio * Omega,
-        slab_mass=sc.slab.mass,
-        isolator_K=np.repeat(K1[None], n_slabs, axis=0),
-        isolator_C=np.repeat(C1[None], n_slabs, axis=0),
+        slab_mass=mass,
+        isolator_K=K_iso,
+        isolator_C=C_iso,
         contact_G=hertz_constant(sc.contact.tread, sc.vehicle.wheel_radius),
         wheel_s0=wheel_s0,
         speed=sc.speed,
@@ -211,7 +216,7 @@ def track_stiffness(model: Model, seat_stiffness: np.ndarray) -> np.ndarray:
     for s in range(n_slabs):
         j = nm + ns2 * s
         K[j : j + ns2, j : j + ns2] += model.isolator_K[s] + np.diag(
-            model.slab_mass * model.slab_omega2
+            model.slab_mass[s] * model.slab_omega2[s]
         )
     return K, D
 
@@ -244,7 +249,7 @@ def linearised_system(model: Model, wheel_force: np.ndarray):
         [
             model.vehicle.M,
             np.ones(model.n_modes),
-            np.full(nt - model.n_modes, model.slab_mass),
+            np.repeat(model.slab_mass, model.n_slab_modes),
         ]
     )
     return K, mass

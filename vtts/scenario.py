@@ -42,6 +42,7 @@ __all__ = [
     "Material",
     "Fatigue",
     "Traffic",
+    "Transition",
     "Scenario",
     "DIRECTIONS",
 ]
@@ -415,6 +416,45 @@ class Traffic:
     days_per_year: float = 365.0
 
 
+@dataclass(frozen=True)
+class Transition:
+    """Design measures at the transition line (all off by default: the paper's case).
+
+    Parameters
+    ----------
+    zone_fasteners : int
+        n, fasteners on each side of the line in a graded zone (0 = none), –.
+        Fastener r = 1…n from the line (FLr, FRr) takes a stiffness graded from
+        its section's kf (at r = n + 1) towards ``zone_line_stiffness`` (at the
+        line): k = ks + w (kL − ks) (linear) or ks (kL/ks)^w (geometric),
+        w = (n + 1 − r)/(n + 1). Physical meaning: fasteners of intermediate
+        stiffness laid either side of the line. Sensible range 0–15.
+    zone_line_stiffness : float or None
+        kL, the stiffness the zone grades towards at the line, N/m; None = the
+        geometric mean of the two sections' kf (so equal sections give no zone).
+        Sensible range 5e6–80e6 N/m (soft resilient baseplates to stiff pads).
+    zone_grading : str
+        ``"linear"`` or ``"geometric"``.
+    end_isolators : int
+        m, isolators (per rail line) nearest the line, at the end of the slab
+        adjacent to it, made stiffer by ``end_isolator_factor``, –. Sensible 0–8.
+    end_isolator_factor : float
+        Stiffness factor of those isolators, –. Sensible 1–5 (denser or stiffer
+        springs under the slab end).
+    end_slab_length : float or None
+        Length of the slab adjacent to the line, m; None = ``slab.length``. A
+        shorter end slab sags less at its free end. Must be a whole number of
+        fastener and isolator spacings; sensible 5–25 m.
+    """
+
+    zone_fasteners: int = 0
+    zone_line_stiffness: float | None = None
+    zone_grading: str = "linear"
+    end_isolators: int = 0
+    end_isolator_factor: float = 1.0
+    end_slab_length: float | None = None
+
+
 G = 9.81  # gravitational acceleration, m/s²
 
 
@@ -447,6 +487,7 @@ class Scenario:
     fastener: Fastener = field(default_factory=Fastener)
     track: tuple[Section, ...] = field(default_factory=_default_track)
     slab: Slab = field(default_factory=Slab)
+    transition: Transition = field(default_factory=Transition)
     contact: Contact = field(default_factory=Contact)
     irregularity: RandomIrregularity | ProfileIrregularity | None = field(
         default_factory=RandomIrregularity
@@ -508,9 +549,26 @@ class Scenario:
             data = tomllib.load(f)
         return cls.from_dict(_from_toml_ready(data))
 
+    def canonical(self) -> Scenario:
+        """The same physical scenario with no-op design measures reset to their defaults
+        (a graded zone between equal stiffnesses, isolator factor 1, end slab of the
+        regular length), so equal physics gives equal keys."""
+        t = self.transition
+        k0 = self.track[0].fastener_stiffness or self.fastener.stiffness
+        k1 = self.track[1].fastener_stiffness or self.fastener.stiffness
+        k_line = t.zone_line_stiffness if t.zone_line_stiffness is not None else math.sqrt(k0 * k1)
+        changes = {}
+        if t.zone_fasteners == 0 or (k0 == k1 == k_line):
+            changes.update(zone_fasteners=0, zone_line_stiffness=None, zone_grading="linear")
+        if t.end_isolators == 0 or t.end_isolator_factor == 1.0:
+            changes.update(end_isolators=0, end_isolator_factor=1.0)
+        if t.end_slab_length == self.slab.length:
+            changes.update(end_slab_length=None)
+        return dataclasses.replace(self, transition=dataclasses.replace(t, **changes))
+
     def key(self) -> str:
-        """Stable content hash (16 hex digits) of every field."""
-        text = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
+        """Stable content hash (16 hex digits) of every field of :meth:`canonical`."""
+        text = json.dumps(self.canonical().to_dict(), sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
     # ------------------------------------------------------------ validation
@@ -541,6 +599,7 @@ class Scenario:
             raise ScenarioError("rail.n_modes", self.rail.n_modes, "0 (automatic) or >= 1")
         if self.slab.n_elastic_modes < 0:
             raise ScenarioError("slab.n_elastic_modes", self.slab.n_elastic_modes, ">= 0")
+        self._validate_transition()
         self._validate_fastener_and_track()
         self._validate_solver_output()
         self._validate_irregularity()
@@ -570,12 +629,14 @@ class Scenario:
                     f"a positive whole number of fastener spacings ({f.spacing} m)",
                 )
             if s.kind == "FST":
-                m = s.length / self.slab.length
-                if abs(m - round(m)) > 1e-9 * max(1.0, m):
+                end = self.end_slab_length(i)
+                m = (s.length - end) / self.slab.length
+                if m < -1e-9 or abs(m - round(m)) > 1e-9 * max(1.0, m):
+                    extra = f" plus the end slab ({end} m)" if end else ""
                     raise ScenarioError(
                         f"{p}.length",
                         s.length,
-                        f"a whole number of slab lengths ({self.slab.length} m) on FST",
+                        f"a whole number of slab lengths ({self.slab.length} m){extra} on FST",
                     )
                 k = self.slab.length / self.slab.support_spacing
                 if abs(k - round(k)) > 1e-9 * max(1.0, k):
@@ -588,6 +649,58 @@ class Scenario:
                 raise ScenarioError(f"{p}.fastener_stiffness", s.fastener_stiffness, "> 0 N/m")
             if s.fastener_damping is not None and s.fastener_damping < 0:
                 raise ScenarioError(f"{p}.fastener_damping", s.fastener_damping, ">= 0 N·s/m")
+
+    def end_slab_length(self, section: int) -> float:
+        """Length of the shortened slab in ``track[section]`` (0 if it has none), m.
+
+        Only the FST sections either side of the line carry one, next to the line.
+        """
+        t = self.transition
+        if t.end_slab_length is None or section not in (0, 1):
+            return 0.0
+        return t.end_slab_length if self.track[section].kind == "FST" else 0.0
+
+    def _validate_transition(self) -> None:
+        if len(self.track) < 2:
+            raise ScenarioError("track", len(self.track), "at least two sections")
+        t = self.transition
+        a = self.fastener.spacing
+        n_side = min(round(self.track[0].length / a), round(self.track[1].length / a))
+        if not 0 <= t.zone_fasteners <= n_side:
+            raise ScenarioError(
+                "transition.zone_fasteners", t.zone_fasteners, f"0 … {n_side} (per side)"
+            )
+        if t.zone_line_stiffness is not None and t.zone_line_stiffness <= 0:
+            raise ScenarioError("transition.zone_line_stiffness", t.zone_line_stiffness, "> 0 N/m")
+        if t.zone_grading not in ("linear", "geometric"):
+            raise ScenarioError(
+                "transition.zone_grading", t.zone_grading, "'linear' or 'geometric'"
+            )
+        fst_at_line = "FST" in (self.track[0].kind, self.track[1].kind)
+        n_iso = round(self.slab.length / self.slab.support_spacing)
+        if t.end_isolator_factor <= 0:
+            raise ScenarioError("transition.end_isolator_factor", t.end_isolator_factor, "> 0")
+        if t.end_isolators < 0 or (t.end_isolators and not fst_at_line):
+            raise ScenarioError(
+                "transition.end_isolators",
+                t.end_isolators,
+                ">= 0, and 0 unless a floating slab meets the line",
+            )
+        if t.end_slab_length is not None:
+            e = t.end_slab_length
+            k = e / self.slab.support_spacing if e > 0 else 0.5
+            if not fst_at_line or abs(k - round(k)) > 1e-9 * max(1.0, k) or e > self.slab.length:
+                raise ScenarioError(
+                    "transition.end_slab_length",
+                    e,
+                    "None, or 0 < length <= slab.length, a whole number of isolator spacings "
+                    f"({self.slab.support_spacing} m), with a floating slab at the line",
+                )
+            n_iso = min(n_iso, round(e / self.slab.support_spacing))
+        if t.end_isolators > n_iso:
+            raise ScenarioError(
+                "transition.end_isolators", t.end_isolators, f"<= {n_iso} isolators of the end slab"
+            )
 
     def _validate_solver_output(self) -> None:
         s = self.solver
@@ -804,6 +917,9 @@ def _replace(obj, changes: dict, prefix: str):
             direct[head] = _coerce(prefix + head, hints[head], value)
     for head, sub in nested.items():
         current = direct.get(head, getattr(obj, head))
+        if isinstance(current, tuple) and current and is_dataclass(current[0]):
+            direct[head] = _replace_items(current, sub, prefix + head)
+            continue
         if current is None or not is_dataclass(current):
             raise ScenarioError(
                 prefix + head + "." + next(iter(sub)),
@@ -812,6 +928,22 @@ def _replace(obj, changes: dict, prefix: str):
             )
         direct[head] = _replace(current, sub, prefix=prefix + head + ".")
     return dataclasses.replace(obj, **direct)
+
+
+def _replace_items(items: tuple, changes: dict, prefix: str) -> tuple:
+    """``{"1.fastener_stiffness": v}`` on a tuple of dataclasses (e.g. ``track``)."""
+    items = list(items)
+    by_index: dict[int, dict] = {}
+    for path, value in changes.items():
+        idx, _, rest = path.partition(".")
+        if not idx.isdigit() or int(idx) >= len(items) or not rest:
+            raise ScenarioError(
+                f"{prefix}.{path}", value, f"{prefix}.<index 0…{len(items) - 1}>.<field>"
+            )
+        by_index.setdefault(int(idx), {})[rest] = value
+    for i, sub in by_index.items():
+        items[i] = _replace(items[i], sub, prefix=f"{prefix}[{i}].")
+    return tuple(items)
 
 
 def _check_finite(obj, prefix: str) -> None:

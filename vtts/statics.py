@@ -144,9 +144,9 @@ def _track_damping_and_mass(model: Model, seat_damping: np.ndarray, D: np.ndarra
     for s in range(model.layout.n_slabs):
         j = nm + ns2 * s
         C[j : j + ns2, j : j + ns2] += model.isolator_C[s] + np.diag(
-            model.slab_mass * model.slab_damping
+            model.slab_mass[s] * model.slab_damping[s]
         )
-        mass[j : j + ns2] = model.slab_mass
+        mass[j : j + ns2] = model.slab_mass[s]
     return C, mass
 
 

@@ -26,7 +26,7 @@ def _accelerations(
 ):  # fmt: skip
     N = perm.shape[0]
     NM = q.shape[0]
-    ns2 = Om2.shape[0]
+    ns2 = Om2.shape[1]
     n_slabs = Kiso.shape[0]
     for k in range(sgen.shape[0]):
         sgen[k] = 0.0
@@ -90,7 +90,7 @@ def _accelerations(
             f = sgen[o + m]
             for n in range(ns2):
                 f -= Kiso[sl, m, n] * T[o + n] + Ciso[sl, m, n] * Td[o + n]
-            Ta[o + m] = f / Ms - Om2[m] * T[o + m] - cslab[m] * Td[o + m]
+            Ta[o + m] = f / Ms[sl] - Om2[sl, m] * T[o + m] - cslab[sl, m] * Td[o + m]
     # vehicle: M Ẍv = Fg − C Ẋv − K Xv − Bᵀ P
     for a in range(10):
         f = Fg[a]

@@ -6,10 +6,14 @@ The vehicle always moves in +s, the *running* coordinate: ``s = x`` for
 ``n·a`` carries fasteners at ``(i + 1/2)·a`` from its start. Fasteners are
 labelled by distance from the transition line (end of the first section):
 ``FL1, FL2, …`` before it in list order, ``FR1, FR2, …`` after it.
+
+Design measures of ``Scenario.transition`` (graded fastener zone, stiffer
+isolators and a shorter slab at the line) are applied here.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,7 +21,7 @@ import numpy as np
 from vtts.errors import ScenarioError
 from vtts.scenario import Scenario
 
-__all__ = ["TrackLayout", "build_layout", "fastener_labels"]
+__all__ = ["TrackLayout", "build_layout", "fastener_labels", "zone_stiffness"]
 
 
 @dataclass(frozen=True)
@@ -36,12 +40,14 @@ class TrackLayout:
         kf (N/m) and cf (N·s/m) of each fastener.
     slab_of : ndarray of int, shape (N,)
         Index of the slab under each fastener, −1 on MRT.
-    slab_start : ndarray, shape (n_slabs,)
-        Track coordinate of each slab's start, m.
-    slab_length : float
-        Ls, m.
+    slab_start, slab_length : ndarray, shape (n_slabs,)
+        Track coordinate of each slab's start and its length, m.
+    isolator_slab : ndarray of int, shape (n_iso,)
+        Slab of each isolator (per rail line), –.
     isolator_xi : ndarray, shape (n_iso,)
-        Isolator positions from a slab's start, m.
+        Isolator positions from their slab's start, m.
+    isolator_factor : ndarray, shape (n_iso,)
+        Stiffness factor of each isolator (1 = ``slab.support_stiffness``), –.
     labels : dict of str to int
         Fastener label (``FL1``…, ``FR1``…) → index into the arrays.
     transition_x : float
@@ -55,8 +61,10 @@ class TrackLayout:
     damping: np.ndarray
     slab_of: np.ndarray
     slab_start: np.ndarray
-    slab_length: float
+    slab_length: np.ndarray
+    isolator_slab: np.ndarray
     isolator_xi: np.ndarray
+    isolator_factor: np.ndarray
     labels: dict
     transition_x: float
 
@@ -88,13 +96,36 @@ def fastener_labels(n_before: int, n_after: int, n_per_side: int, first_after: i
     return labels
 
 
+def zone_stiffness(k_section: float, k_line: float, rank: int, n: int, grading: str) -> float:
+    """Stiffness of the fastener ``rank`` (1 = next to the line) of an n-fastener zone, N/m.
+
+    w = (n + 1 − rank)/(n + 1); linear k = ks + w (kL − ks), geometric ks (kL/ks)^w.
+    """
+    w = (n + 1 - rank) / (n + 1)
+    if grading == "geometric":
+        return k_section * (k_line / k_section) ** w
+    return k_section + w * (k_line - k_section)
+
+
+def _slab_lengths(sc: Scenario, i: int) -> list[float]:
+    """Slab lengths of FST section i in track order (the short end slab at the line)."""
+    end = sc.end_slab_length(i)
+    n = round((sc.track[i].length - end) / sc.slab.length)
+    regular = [sc.slab.length] * n
+    if not end:
+        return regular
+    return regular + [end] if i == 0 else [end] + regular
+
+
 def build_layout(sc: Scenario) -> TrackLayout:
     """Lay out every fastener, slab and isolator of ``sc.track``."""
     a = sc.fastener.spacing
-    xs, kf, cf, slab_of, slab_start = [], [], [], [], []
+    t = sc.transition
+    xs, kf, cf, slab_of = [], [], [], []
+    slab_start, slab_len = [], []
     start = 0.0
     counts = []
-    for sec in sc.track:
+    for i, sec in enumerate(sc.track):
         n = round(sec.length / a)
         counts.append(n)
         x = start + (np.arange(n) + 0.5) * a
@@ -103,15 +134,18 @@ def build_layout(sc: Scenario) -> TrackLayout:
         damping = sec.fastener_damping if sec.fastener_damping is not None else sc.fastener.damping
         cf.append(np.full(n, damping))
         if sec.kind == "FST":
-            n_slabs = round(sec.length / sc.slab.length)
+            lengths = _slab_lengths(sc, i)
+            edges = start + np.concatenate([[0.0], np.cumsum(lengths)])
             first = len(slab_start)
-            slab_start.extend(start + np.arange(n_slabs) * sc.slab.length)
-            idx = np.minimum(((x - start) // sc.slab.length).astype(int), n_slabs - 1)
+            slab_start.extend(edges[:-1])
+            slab_len.extend(lengths)
+            idx = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, len(lengths) - 1)
             slab_of.append(first + idx)
         else:
             slab_of.append(np.full(n, -1))
         start += sec.length
     x = np.concatenate(xs)
+    stiffness = np.concatenate(kf)
     length = start
     n_side = sc.output.fasteners_per_side
     if n_side > min(counts[0], counts[1]):
@@ -120,17 +154,40 @@ def build_layout(sc: Scenario) -> TrackLayout:
             n_side,
             f"at most the fasteners on the first two sections ({min(counts[0], counts[1])})",
         )
-    n_iso = round(sc.slab.length / sc.slab.support_spacing)
+    first_after = counts[0]
+    if t.zone_fasteners:
+        k0, k1 = stiffness[first_after - 1], stiffness[first_after]
+        k_line = t.zone_line_stiffness if t.zone_line_stiffness is not None else math.sqrt(k0 * k1)
+        for r in range(1, t.zone_fasteners + 1):
+            for i, ks in ((first_after - r, k0), (first_after + r - 1, k1)):
+                stiffness[i] = zone_stiffness(ks, k_line, r, t.zone_fasteners, t.zone_grading)
+    iso_slab, iso_xi, iso_factor = [], [], []
+    for j, (x0, ls) in enumerate(zip(slab_start, slab_len, strict=True)):
+        m = round(ls / sc.slab.support_spacing)
+        xi = (np.arange(m) + 0.5) * sc.slab.support_spacing
+        factor = np.ones(m)
+        if t.end_isolators:
+            dist = np.abs(x0 + xi - sc.transition_x)
+            touches = min(abs(x0 - sc.transition_x), abs(x0 + ls - sc.transition_x)) < 1e-9
+            if touches:
+                factor[np.argsort(dist, kind="stable")[: t.end_isolators]] = t.end_isolator_factor
+        iso_slab.append(np.full(m, j))
+        iso_xi.append(xi)
+        iso_factor.append(factor)
+    cat = (lambda parts, dtype=float: np.concatenate(parts).astype(dtype) if parts else
+           np.zeros(0, dtype))  # fmt: skip
     return TrackLayout(
         length=length,
         x=x,
         s=x.copy() if sc.direction == "FST->MRT" else length - x,
-        stiffness=np.concatenate(kf),
+        stiffness=stiffness,
         damping=np.concatenate(cf),
         slab_of=np.concatenate(slab_of).astype(np.int64),
         slab_start=np.asarray(slab_start, float),
-        slab_length=sc.slab.length,
-        isolator_xi=(np.arange(n_iso) + 0.5) * sc.slab.support_spacing,
-        labels=fastener_labels(counts[0], counts[1], n_side, counts[0]),
+        slab_length=np.asarray(slab_len, float),
+        isolator_slab=cat(iso_slab, np.int64),
+        isolator_xi=cat(iso_xi),
+        isolator_factor=cat(iso_factor),
+        labels=fastener_labels(counts[0], counts[1], n_side, first_after),
         transition_x=sc.transition_x,
     )

@@ -1,0 +1,91 @@
+"""Design measures at the line (issue 7): graded zone, stiffer end isolators, shorter end slab."""
+
+import numpy as np
+import pytest
+
+from vtts import Scenario, ScenarioError, Section
+from vtts.global_model import run_global
+from vtts.track import build_layout, zone_stiffness
+
+SMOOTH = Scenario(irregularity=None)
+
+
+def test_graded_zone_between_equal_stiffnesses_is_no_zone():
+    """Same key and the same result, bit for bit, as the scenario without a zone."""
+    zoned = SMOOTH.replace(**{"transition.zone_fasteners": 6})  # kL = sqrt(k0 k1) = kf
+    assert zoned.key() == SMOOTH.key()
+    a, b = run_global(SMOOTH), run_global(zoned)
+    assert np.array_equal(a.fastener_force.to_numpy(), b.fastener_force.to_numpy())
+
+
+def test_zone_grading_profile_linear_and_geometric():
+    """FR1…FRn grade from kL towards the section value; outside the zone unchanged."""
+    sc = SMOOTH.replace(**{
+        "transition.zone_fasteners": 3, "transition.zone_line_stiffness": 10e6,
+        "transition.zone_grading": "geometric",
+    })  # fmt: skip
+    lay = build_layout(sc)
+    k = {lab: lay.stiffness[i] for lab, i in lay.labels.items()}
+    expect = [40e6 * (10e6 / 40e6) ** (w / 4) for w in (3, 2, 1)]
+    np.testing.assert_allclose([k["FR1"], k["FR2"], k["FR3"]], expect)
+    np.testing.assert_allclose([k["FL1"], k["FL2"], k["FL3"]], expect)
+    assert k["FR4"] == k["FL4"] == 40e6
+    assert zone_stiffness(40e6, 10e6, 1, 3, "linear") == pytest.approx(40e6 - 0.75 * 30e6)
+
+
+def test_soft_graded_zone_moves_load_from_the_line_to_the_zone_end():
+    """Smooth track, 4 soft fasteners (8 MN/m at the line) each side: the FR1 peak drops
+    (68 → 40 kN) and a new local force peak appears at FR5, the first full-stiffness
+    fastener past the zone, where the stiffness step now sits."""
+    base = run_global(SMOOTH).summary()
+    sc = SMOOTH.replace(**{"transition.zone_fasteners": 4, "transition.zone_line_stiffness": 8e6})
+    s = run_global(sc).summary()
+    amp = {i: s[f"fastener_force_amplitude_kn_FR{i}"] for i in range(1, 11)}
+    base_amp = {i: base[f"fastener_force_amplitude_kn_FR{i}"] for i in range(1, 11)}
+    assert base["max_fastener_force_at"] == "FR1"
+    assert amp[1] < 0.65 * base_amp[1]
+    assert amp[5] > max(amp[4], amp[6])  # the step moved to the zone's end
+    assert not base_amp[5] > max(base_amp[4], base_amp[6])
+
+
+def test_stiffer_end_isolators_reduce_slab_end_uplift_at_fl1():
+    base = run_global(SMOOTH).summary()
+    sc = SMOOTH.replace(**{"transition.end_isolators": 4, "transition.end_isolator_factor": 3.0})
+    lay = build_layout(sc)
+    stiff = lay.isolator_factor > 1
+    assert stiff.sum() == 4 and np.all(lay.isolator_slab[stiff] == 2)  # last slab, at 75 m
+    s = run_global(sc).summary()
+    assert s["fastener_tension_max_kn_FL1"] < 0.6 * base["fastener_tension_max_kn_FL1"]
+
+
+def test_end_slab_sits_next_to_the_line_in_either_list_order():
+    sc = SMOOTH.replace(**{
+        "transition.end_slab_length": 10.0,
+        "track": (Section("FST", 60.0), Section("MRT", 75.0)),
+    })  # fmt: skip
+    lay = build_layout(sc)
+    np.testing.assert_allclose(lay.slab_length, [25.0, 25.0, 10.0])
+    rev = sc.replace(track=(Section("MRT", 75.0), Section("FST", 60.0)))
+    np.testing.assert_allclose(build_layout(rev).slab_length, [10.0, 25.0, 25.0])
+    with pytest.raises(ScenarioError, match="track\\[0\\].length"):
+        SMOOTH.replace(**{"transition.end_slab_length": 10.0}).validate()
+
+
+@pytest.mark.parametrize(
+    "changes, field",
+    [
+        ({"transition.zone_fasteners": 500}, "transition.zone_fasteners"),
+        ({"transition.zone_grading": "cubic"}, "transition.zone_grading"),
+        ({"transition.end_isolator_factor": 0.0}, "transition.end_isolator_factor"),
+        ({"transition.end_slab_length": 7.3}, "transition.end_slab_length"),
+        ({"transition.end_isolators": 50}, "transition.end_isolators"),
+    ],
+)
+def test_bad_transition_design_refused(changes, field):
+    with pytest.raises(ScenarioError, match=field.replace(".", "\\.")):
+        SMOOTH.replace(**changes).validate()
+
+
+def test_indexed_track_paths_set_one_section():
+    sc = Scenario().replace(**{"track.1.fastener_stiffness": 20e6})
+    assert sc.track[1].fastener_stiffness == 20e6 and sc.track[0].fastener_stiffness is None

@@ -117,6 +117,10 @@ def _slab_lengths(sc: Scenario, i: int) -> list[float]:
     return regular + [end] if i == 0 else [end] + regular
 
 
+def _cat(parts: list, dtype=float) -> np.ndarray:
+    return np.concatenate(parts).astype(dtype) if parts else np.zeros(0, dtype)
+
+
 def build_layout(sc: Scenario) -> TrackLayout:
     """Lay out every fastener, slab and isolator of ``sc.track``."""
     a = sc.fastener.spacing
@@ -174,8 +178,6 @@ def build_layout(sc: Scenario) -> TrackLayout:
         iso_slab.append(np.full(m, j))
         iso_xi.append(xi)
         iso_factor.append(factor)
-    cat = (lambda parts, dtype=float: np.concatenate(parts).astype(dtype) if parts else
-           np.zeros(0, dtype))  # fmt: skip
     return TrackLayout(
         length=length,
         x=x,
@@ -185,9 +187,9 @@ def build_layout(sc: Scenario) -> TrackLayout:
         slab_of=np.concatenate(slab_of).astype(np.int64),
         slab_start=np.asarray(slab_start, float),
         slab_length=np.asarray(slab_len, float),
-        isolator_slab=cat(iso_slab, np.int64),
-        isolator_xi=cat(iso_xi),
-        isolator_factor=cat(iso_factor),
+        isolator_slab=_cat(iso_slab, np.int64),
+        isolator_xi=_cat(iso_xi),
+        isolator_factor=_cat(iso_factor),
         labels=fastener_labels(counts[0], counts[1], n_side, first_after),
         transition_x=sc.transition_x,
     )

@@ -29,11 +29,14 @@ import pandas as pd
 from scipy.linalg import solve_triangular
 from scipy.stats import qmc
 
+from surrogates.threads import single_blas_thread
+
 __all__ = ["propose"]
 
 CRITERIA = ("std", "contour")
 
 
+@single_blas_thread
 def propose(
     model,
     k: int,

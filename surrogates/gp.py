@@ -24,7 +24,9 @@ variance over the training set)::
   The floor (noise std 0.1 % of the output's) keeps K well conditioned on
   deterministic data, where the optimum otherwise runs to zero; the ceiling is
   "all noise". A noise level at its floor is expected for a deterministic
-  simulator and is recorded in ``at_bounds_``, not warned.
+  simulator and is recorded in ``at_bounds_``, not warned (so are a length scale
+  at its ceiling, an irrelevant input, and σ_f² at its ceiling, a near-polynomial
+  trend); a length scale at its floor or all-noise data warn.
 * Restarts: ``n_restarts`` extra L-BFGS-B starts drawn by scikit-learn from
   ``random_state``.
 
@@ -45,10 +47,10 @@ from scipy.stats import norm
 from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.gaussian_process import GaussianProcessRegressor
 from sklearn.gaussian_process.kernels import RBF, ConstantKernel, Matern, WhiteKernel
-from threadpoolctl import threadpool_limits
 
 from surrogates.errors import ExtrapolationWarning, SmallDesignWarning, SurrogateQualityWarning
 from surrogates.problem import Problem, as_problem
+from surrogates.threads import one_blas_thread, single_blas_thread
 from surrogates.transform import Transform
 from surrogates.validation import _inside, loo_residuals, q2, rmse
 
@@ -260,9 +262,7 @@ class GPSurrogate(RegressorMixin, BaseEstimator):
         self
         """
         zn = self._prepare(X, y)
-        # one BLAS thread: n x n factorisations are too small to gain from more,
-        # and on a busy machine the threads' spin-waits made fits 7x slower
-        with threadpool_limits(1, user_api="blas"):
+        with one_blas_thread():  # see surrogates.threads
             return self._fit(zn)
 
     def _fit(self, zn):
@@ -294,7 +294,7 @@ class GPSurrogate(RegressorMixin, BaseEstimator):
             self.F_train_.shape[1], nu, self.length_scale_bounds, self.noise_bounds, values
         )
         gpr = GaussianProcessRegressor(kernel=kernel, optimizer=None, normalize_y=False)
-        with threadpool_limits(1, user_api="blas"):
+        with one_blas_thread():
             gpr.fit(self.F_train_, zn)
             self.log_marginal_likelihood_by_nu_ = {str(nu): gpr.log_marginal_likelihood_value_}
             self._finish(gpr, nu, zn)
@@ -314,12 +314,18 @@ class GPSurrogate(RegressorMixin, BaseEstimator):
             "noise_std_z": self.z_std_ * math.sqrt(noise),
         }
         self.at_bounds_ = self._at_bounds(amp, ls, noise)
-        # benign: noise at its floor (deterministic data), a length scale at its
-        # ceiling (the input does not matter); anything else deserves a look
+        # benign, recorded only: noise at its floor (deterministic data), a length
+        # scale at its ceiling (the input does not matter), the amplitude at its
+        # ceiling (a near-polynomial trend: long length scales trade against a large
+        # σ_f²). Worth a warning: a length scale at its floor (fitting noise), the
+        # amplitude at its floor, the noise at its ceiling (nothing learnt).
         worrying = [
             b
             for b in self.at_bounds_
-            if not (b.startswith("noise_level at lower") or " at upper" in b and "length" in b)
+            if "length_scale" in b
+            and "at lower" in b
+            or b.startswith("constant_value at lower")
+            or b.startswith("noise_level at upper")
         ]
         if worrying:
             warnings.warn(
@@ -387,6 +393,7 @@ class GPSurrogate(RegressorMixin, BaseEstimator):
                 warnings.warn(msg, ExtrapolationWarning, stacklevel=4)
         return features(problem, U)
 
+    @single_blas_thread
     def _posterior_n(self, F, *, return_std=False, return_cov=False, latent=False):
         """Posterior mean (and std or covariance) of the normalised GP at features F."""
         signal = self.kernel_.k1
@@ -446,6 +453,7 @@ class GPSurrogate(RegressorMixin, BaseEstimator):
         """True where a GP-scale value reaches the cap: read it as ">= cap"."""
         return np.asarray(z, float) >= self.transform_.z_cap - 1e-12
 
+    @single_blas_thread
     def sample_y(self, X, n_samples: int = 1, random_state=0, latent: bool = False):
         """Joint posterior draws on the GP scale, shape (m, n_samples).
 

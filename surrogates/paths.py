@@ -34,6 +34,7 @@ from scipy.linalg import cho_factor, cho_solve, solve_triangular
 from scipy.stats import qmc
 
 from surrogates.gp import features
+from surrogates.threads import single_blas_thread
 
 __all__ = ["PosteriorPaths"]
 
@@ -70,6 +71,7 @@ class PosteriorPaths:
         Source of every random draw (support set and realisations).
     """
 
+    @single_blas_thread
     def __init__(self, model, n_paths: int = 64, n_support: int = 1024, seed=0):
         if not (isinstance(n_paths, int) and n_paths >= 1):
             raise ValueError(f"n_paths = {n_paths!r} is not allowed: an int >= 1")
@@ -96,6 +98,7 @@ class PosteriorPaths:
         self.n_paths = n_paths
         self.n_support = s
 
+    @single_blas_thread
     def evaluate_features(self, F: np.ndarray) -> np.ndarray:
         """Realisations at kernel features ``F`` (m, p), GP scale z, shape (m, R)."""
         model = self._model
@@ -110,6 +113,7 @@ class PosteriorPaths:
         """Realisations at inputs ``X`` (DataFrame, mapping or array), scale z, (m, R)."""
         return self.evaluate_features(self._model._query_features(X))
 
+    @single_blas_thread
     def captured_variance(self, X) -> float:
         """Fraction of the posterior variance at ``X`` the realisations reproduce:
         1 − Σ Var[f | y, f(S)] / Σ Var[f | y] (latent; 1 = exact)."""

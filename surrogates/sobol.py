@@ -35,6 +35,7 @@ from SALib.sample import sobol as salib_sample
 from surrogates.errors import SurrogateQualityError
 from surrogates.paths import PosteriorPaths
 from surrogates.problem import Problem, as_problem
+from surrogates.threads import single_blas_thread
 
 __all__ = [
     "sobol_convergence",
@@ -108,6 +109,7 @@ def _salib_seed(seed: int) -> int:
     return int(np.random.SeedSequence(seed).generate_state(1)[0]) | 1
 
 
+@single_blas_thread
 def sobol_indices(
     model,
     problem,
@@ -178,6 +180,7 @@ def _indices(A, AB, B):
     return S1, ST
 
 
+@single_blas_thread
 def sobol_indices_metamodel(
     model,
     problem,

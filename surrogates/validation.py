@@ -25,6 +25,8 @@ import numpy as np
 from scipy.linalg import cho_solve
 from scipy.stats import norm
 
+from surrogates.threads import single_blas_thread
+
 __all__ = [
     "coverage",
     "cross_validate",
@@ -52,6 +54,7 @@ def _inside(y, mean, std, level):
     return np.abs(np.asarray(y, float) - mean) <= half
 
 
+@single_blas_thread
 def loo_residuals(L: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Closed-form leave-one-out mean and variance from the Cholesky factor.
 
@@ -72,6 +75,7 @@ def loo_residuals(L: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return y - (k_inv @ y) / d, 1.0 / d
 
 
+@single_blas_thread
 def kfold_residuals(L: np.ndarray, y: np.ndarray, folds) -> tuple[np.ndarray, np.ndarray]:
     """Closed-form K-fold mean and variance (Ginsbourger & Schärer 2021, eq. 5)."""
     k_inv = cho_solve((L, True), np.eye(len(y)))

@@ -1,0 +1,419 @@
+"""``vtts surrogate fit|sobol|query|propose``: surrogates of a study's results.
+
+Glue only: the table and the problem come from ``studies.load_results`` (the
+contract), the work is done by ``surrogates``. Fitted surrogates live in
+``results/<name>/surrogates/<output>.json|.npz`` with their parity plots, Sobol'
+tables and proposals next to them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import warnings
+from pathlib import Path
+
+__all__ = ["register"]
+
+BOOKKEEPING = (
+    "sample",
+    "status",
+    "error",
+    "traceback",
+    "seed",
+    "scenario_key",
+    "code_version",
+    "wall_time_s",
+)
+DEFAULT_LIFE_CAP = 36525.0  # days: 100 years, beyond any clip maintenance horizon
+
+_EPILOG = """\
+examples:
+  vtts surrogate fit results/tts_doe --output life_days_rainflow
+  vtts surrogate sobol results/tts_doe
+  vtts surrogate query results/tts_doe --set speed_kmh=130 \\
+      --set slab.support_stiffness=8e6 --set direction=FST->MRT
+  vtts surrogate query results/tts_doe --output life_days_rainflow --solve speed_kmh \\
+      --target 365 --set slab.support_stiffness=8e6 --set direction=FST->MRT
+  vtts surrogate propose results/tts_doe -k 16
+"""
+
+
+def register(subparsers) -> None:
+    """Add the ``surrogate`` sub-command and its ``fit``, ``sobol``, ``query``, ``propose``."""
+    parser = subparsers.add_parser(
+        "surrogate",
+        help="fit Gaussian-process surrogates to a study, Sobol' indices, queries, proposals",
+        description=(
+            "Fit a GP surrogate per output of a study's results, rank parameters by Sobol' "
+            "indices, query the surrogate instead of the model, propose new samples."
+        ),
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    actions = parser.add_subparsers(dest="action", required=True, metavar="ACTION")
+
+    def common(p, outputs_help):
+        p.add_argument("results", type=Path, help="study results directory, e.g. results/tts_doe")
+        p.add_argument("--output", action="append", metavar="NAME", help=outputs_help)
+
+    fit = actions.add_parser(
+        "fit",
+        help="fit and save one surrogate per output",
+        description=(
+            "Fit a GP (anisotropic Matérn 5/2 + white noise, restarts) to the ok samples of a "
+            "study, report leave-one-out and K-fold Q², RMSE and 95 % coverage, save it to "
+            "RESULTS/surrogates/<output>.json|.npz with a parity plot. Outputs named life* "
+            "are modelled as log10 with infinite lives capped at --life-cap. Exit code 1 if "
+            "a surrogate's LOO Q² is below --q2-threshold."
+        ),
+    )
+    common(fit, "output column to fit (repeatable; default: every numeric output)")
+    fit.add_argument(
+        "--life-cap",
+        type=float,
+        default=DEFAULT_LIFE_CAP,
+        metavar="VALUE",
+        help="cap for life* outputs in their units; inf and longer lives are "
+        f"set to it (default {DEFAULT_LIFE_CAP:g}, 100 years in days)",
+    )
+    fit.add_argument(
+        "--nu",
+        default="2.5",
+        choices=("1.5", "2.5", "inf", "select"),
+        help="Matérn smoothness (inf: squared exponential; select: by marginal "
+        "likelihood; default 2.5)",
+    )
+    fit.add_argument(
+        "--restarts", type=int, default=4, metavar="N", help="optimiser restarts (default 4)"
+    )
+    fit.add_argument(
+        "--q2-threshold",
+        type=float,
+        default=0.9,
+        metavar="Q",
+        help="minimum LOO Q² of an adequate surrogate (default 0.9)",
+    )
+    fit.add_argument("--seed", type=int, default=0, help="seed of the restarts and folds")
+    fit.set_defaults(func=_fit)
+
+    sobol = actions.add_parser(
+        "sobol",
+        help="Sobol' indices of the fitted surrogates and a ranking table",
+        description=(
+            "First-order and total Sobol' indices of each saved surrogate (scale z: log10 "
+            "for lives), by default with intervals over GP posterior realisations (metamodel "
+            "and Monte Carlo error); writes sobol_<output>.csv and ranking.csv."
+        ),
+    )
+    common(sobol, "surrogate to analyse (repeatable; default: all saved)")
+    sobol.add_argument(
+        "-n",
+        type=int,
+        default=2**13,
+        metavar="N",
+        help="base sample size, a power of two (default 8192)",
+    )
+    sobol.add_argument(
+        "--realisations",
+        type=int,
+        default=64,
+        metavar="R",
+        help="GP posterior realisations (default 64; 0: posterior mean only, "
+        "Monte Carlo intervals)",
+    )
+    sobol.add_argument("--seed", type=int, default=0)
+    sobol.add_argument(
+        "--convergence",
+        action="store_true",
+        help="also indices of the mean at n/64 .. n, table and plot",
+    )
+    sobol.add_argument(
+        "--force", action="store_true", help="analyse surrogates below their Q² threshold too"
+    )
+    sobol.set_defaults(func=_sobol)
+
+    query = actions.add_parser(
+        "query",
+        help="predict at a point, or solve for the highest value meeting a target",
+        description=(
+            "Prediction and 95 % interval of each saved surrogate at the point given by "
+            "--set. With --solve PARAM --target T: the highest PARAM at which the one-sided "
+            "lower --level bound stays >= T (--kind at_most: upper bound <= T), the other "
+            "parameters fixed by --set."
+        ),
+    )
+    common(query, "surrogate to query (repeatable; default: all saved)")
+    query.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        default=[],
+        help="parameter value (repeatable), e.g. speed_kmh=130",
+    )
+    query.add_argument(
+        "--level",
+        type=float,
+        default=0.95,
+        help="interval level; one-sided for --solve (default 0.95)",
+    )
+    query.add_argument("--solve", metavar="PARAM", help="parameter to solve for")
+    query.add_argument("--target", type=float, help="target in the output's units")
+    query.add_argument("--kind", choices=("at_least", "at_most"), default="at_least")
+    query.set_defaults(func=_query)
+
+    propose = actions.add_parser(
+        "propose",
+        help="propose new samples where the surrogate is least certain",
+        description=(
+            "k new samples for the study to run: largest posterior std, or (--target) "
+            "nearest the target contour, spread by conditioning on each pick; written to "
+            "RESULTS/surrogates/proposals_<output>.csv."
+        ),
+    )
+    common(propose, "surrogate to improve (one; default: the first saved)")
+    propose.add_argument("-k", type=int, default=16, help="number of proposals (default 16)")
+    propose.add_argument(
+        "--target", type=float, help="contour level in the output's units (criterion 'contour')"
+    )
+    propose.add_argument("--seed", type=int, default=0)
+    propose.set_defaults(func=_propose)
+
+
+def _error(message: str) -> int:
+    print(f"vtts surrogate: error: {message}", file=sys.stderr)
+    return 2
+
+
+def _surrogate_dir(results: Path) -> Path:
+    return results / "surrogates"
+
+
+def _training_table(results: Path):
+    """(table of ok samples, problem, numeric output names) via the studies contract."""
+    from studies import load_results
+
+    table, definition = load_results(results)
+    problem = definition.problem()
+    if "status" in table.columns:
+        table = table[table["status"] == "ok"]
+    skip = set(problem["names"]) | set(BOOKKEEPING)
+    outputs = [
+        c
+        for c in table.columns
+        if c not in skip and table[c].dtype.kind in "fi" and table[c].notna().any()
+    ]
+    return table.reset_index(drop=True), problem, outputs
+
+
+def _saved(results: Path, wanted: list[str] | None) -> list[str]:
+    names = sorted(p.stem for p in _surrogate_dir(results).glob("*.json"))
+    if wanted:
+        missing = [w for w in wanted if w not in names]
+        if missing:
+            raise ValueError(
+                f"no saved surrogate for {missing} in {_surrogate_dir(results)}; "
+                f"run `vtts surrogate fit {results} --output ...` (saved: {names})"
+            )
+        return list(wanted)
+    if not names:
+        raise ValueError(
+            f"no saved surrogates in {_surrogate_dir(results)}; run "
+            f"`vtts surrogate fit {results}` first"
+        )
+    return names
+
+
+def _load(results: Path, output: str):
+    from surrogates import load_surrogate
+
+    return load_surrogate(_surrogate_dir(results) / output)
+
+
+def _fit(args) -> int:
+    from surrogates import GPSurrogate, cross_validate, save_surrogate
+    from surrogates.plots import parity_plot
+
+    try:
+        table, problem, outputs = _training_table(args.results)
+    except (FileNotFoundError, ValueError) as exc:
+        return _error(str(exc))
+    chosen = args.output or outputs
+    unknown = [o for o in chosen if o not in outputs]
+    if unknown:
+        return _error(
+            f"--output {unknown} is not a numeric output of {args.results}; allowed: {outputs}"
+        )
+    nu = math.inf if args.nu == "inf" else args.nu if args.nu == "select" else float(args.nu)
+    inadequate = []
+    for output in chosen:
+        life = output.startswith("life")
+        model = GPSurrogate(
+            problem,
+            transform="log10" if life else "identity",
+            cap=args.life_cap if life else None,
+            nu=nu,
+            n_restarts=args.restarts,
+            random_state=args.seed,
+            q2_threshold=args.q2_threshold,
+        )
+        try:
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                model.fit(table[problem["names"]], table[output].to_numpy(float))
+        except ValueError as exc:
+            return _error(f"{output}: {exc}")
+        for w in caught:
+            print(f"{output}: warning: {w.message}", file=sys.stderr)
+        cv = cross_validate(model, k=5, seed=args.seed)
+        json_path, _ = save_surrogate(model, _surrogate_dir(args.results) / output)
+        parity_plot(model, _surrogate_dir(args.results) / f"{output}_parity.png", label=output)
+        scale = f"log10, {model.n_capped_} capped at {args.life_cap:g}" if life else "linear"
+        print(
+            f"{output}: n = {len(model.y_train_)} ({scale}), nu = {model.nu_:g}; "
+            f"LOO Q² = {cv['q2_loo']:.3f}, RMSE = {cv['rmse_loo']:.3g}, 95 % coverage = "
+            f"{cv['coverage_loo']:.0%}; 5-fold Q² = {cv['q2_kfold']:.3f}"
+            f"{'' if model.adequate_ else '  NOT ADEQUATE'} -> {json_path}"
+        )
+        if not model.adequate_:
+            inadequate.append(output)
+    return 1 if inadequate else 0
+
+
+def _sobol(args) -> int:
+    import pandas as pd
+
+    from surrogates import (
+        SurrogateQualityError,
+        ranking_table,
+        sobol_convergence,
+        sobol_indices,
+        sobol_indices_metamodel,
+    )
+    from surrogates.plots import convergence_plot
+
+    try:
+        outputs = _saved(args.results, args.output)
+    except ValueError as exc:
+        return _error(str(exc))
+    folder = _surrogate_dir(args.results)
+    indices = {}
+    for output in outputs:
+        try:
+            model = _load(args.results, output)
+            problem = model.problem_
+            if args.realisations > 0:
+                df = sobol_indices_metamodel(
+                    model,
+                    problem,
+                    n=args.n,
+                    seed=args.seed,
+                    realisations=args.realisations,
+                    allow_inadequate=args.force,
+                )
+            else:
+                df = sobol_indices(
+                    model, problem, n=args.n, seed=args.seed, allow_inadequate=args.force
+                )
+            if args.convergence:
+                ns = [args.n >> s for s in range(6, -1, -1) if args.n >> s >= 16]
+                conv = sobol_convergence(
+                    model, problem, ns=ns, seed=args.seed, allow_inadequate=args.force
+                )
+                conv.to_csv(folder / f"sobol_convergence_{output}.csv", index=False)
+                convergence_plot(conv, folder / f"sobol_convergence_{output}.png")
+        except SurrogateQualityError as exc:
+            return _error(f"{output}: {exc}")
+        except ValueError as exc:
+            return _error(f"{output}: {exc}")
+        df.to_csv(folder / f"sobol_{output}.csv")
+        indices[output] = df
+        flagged = df[df.flag != ""]
+        for param, row in flagged.iterrows():
+            print(f"{output}: {param}: {row.flag}", file=sys.stderr)
+    ranking = ranking_table(indices)
+    ranking.to_csv(folder / "ranking.csv", index=False)
+    with pd.option_context("display.width", 200, "display.max_rows", None):
+        print(ranking.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
+    return 0
+
+
+def _point(model, assignments: dict) -> dict:
+    problem = model.problem_
+    point = {}
+    for key, value in assignments.items():
+        i = problem.names.index(key) if key in problem.names else None
+        point[key] = str(value) if i is not None and problem.levels[i] is not None else value
+    return point
+
+
+def _query(args) -> int:
+    import pandas as pd
+
+    from surrogates import inverse_query, predict_table
+    from vtts.cli.simulate import parse_assignments
+
+    try:
+        outputs = _saved(args.results, args.output)
+    except ValueError as exc:
+        return _error(str(exc))
+    assignments = parse_assignments(args.set)
+    if (args.solve is None) != (args.target is None):
+        return _error("--solve and --target go together")
+    rows = []
+    for output in outputs:
+        try:
+            model = _load(args.results, output)
+            point = _point(model, assignments)
+            if args.solve:
+                r = inverse_query(
+                    model, args.solve, args.target, point, level=args.level, kind=args.kind
+                )
+                print(f"{output}: {r.message}")
+                continue
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                t = predict_table(model, point, level=args.level)
+        except ValueError as exc:
+            return _error(f"{output}: {exc}")
+        note = "; ".join(str(w.message) for w in caught)
+        if bool(t["at_cap"].iloc[0]):
+            note = f">= cap {model.transform_.cap:g}" + (f"; {note}" if note else "")
+        rows.append(
+            {
+                "output": output,
+                "prediction": t["prediction"].iloc[0],
+                f"lower {args.level:.0%}": t["lower"].iloc[0],
+                f"upper {args.level:.0%}": t["upper"].iloc[0],
+                "note": note,
+            }
+        )
+    if rows:
+        print(", ".join(f"{k} = {v}" for k, v in assignments.items()))
+        with pd.option_context("display.width", 200, "display.max_colwidth", 120):
+            print(pd.DataFrame(rows).to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    return 0
+
+
+def _propose(args) -> int:
+    from surrogates import propose
+
+    try:
+        outputs = _saved(args.results, args.output)
+        output = outputs[0]
+        model = _load(args.results, output)
+        out = propose(
+            model,
+            args.k,
+            criterion="std" if args.target is None else "contour",
+            target=args.target,
+            seed=args.seed,
+        )
+    except ValueError as exc:
+        return _error(str(exc))
+    path = _surrogate_dir(args.results) / f"proposals_{output}.csv"
+    out.to_csv(path, index=False)
+    print(out.to_string(index=False, float_format=lambda v: f"{v:.6g}"))
+    print(f"{len(out)} proposals for {output} -> {path}")
+    return 0

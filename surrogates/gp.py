@@ -390,7 +390,7 @@ class GPSurrogate(RegressorMixin, BaseEstimator):
                 )
                 if self.extrapolation == "raise":
                     raise ValueError(msg)
-                warnings.warn(msg, ExtrapolationWarning, stacklevel=4)
+                warnings.warn(msg, ExtrapolationWarning, stacklevel=3)
         return features(problem, U)
 
     @single_blas_thread

@@ -5,14 +5,15 @@ the Sobol' sample, N(d + 2) ≈ 10⁵ points, where exact joint draws cost O(m³
 Each realisation is instead drawn exactly on a small space-filling *support*
 set S (s ≈ 10³ scrambled Sobol' points) and extended to any x by kriging, i.e.
 by the GP mean conditioned on the data and on the drawn values at S
-(conditional simulation on a sub-design plus kriging interpolation, the
-approximation Le Gratiet, Cannamela & Iooss 2014 use for large samples)::
+(conditional simulation on a sub-design plus kriging interpolation, in the
+spirit of Le Gratiet, Cannamela & Iooss 2014)::
 
     f_r(S) ~ N(μ_S, Σ_S)                         exact joint posterior draw at S
     f_r(x) = k(x, D) K_D⁻¹ [y ; f_r(S)],         D = X ∪ S
 
-``K_D`` carries the fitted noise level on its whole diagonal. The realisations
-have the posterior mean and reproduce the posterior covariance at S exactly;
+``K_D`` carries the fitted noise level on its whole diagonal (so the values at S
+are reproduced to within that nugget). The realisations have the posterior mean
+and, up to the nugget, the posterior covariance at S;
 between support points they miss the residual variance Var[f(x) | y, f(S)],
 which ``captured_variance`` reports (1 = nothing missed). Cost: one O((n + s)³)
 factorisation, then one kernel block k(x, D) per evaluation chunk, shared by all

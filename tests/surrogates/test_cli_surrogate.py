@@ -190,3 +190,13 @@ def test_every_action_has_help(action, capsys):
         main(["surrogate", action, "--help"])
     assert info.value.code == 0
     assert "results" in capsys.readouterr().out
+
+
+def test_lives_get_log10_and_a_cap_in_their_units():
+    from vtts.cli.surrogate import _transform_for
+
+    assert _transform_for("life_days_rainflow", 36525.0, {}) == ("log10", 36525.0)
+    assert _transform_for("min_life_days_rainflow_near_line", 1e4, {}) == ("log10", 1e4)
+    assert _transform_for("life_cycles", 36525.0, {}) == ("log10", 36525.0 * 8160.0)
+    assert _transform_for("life_cycles", 36525.0, {"life_cycles": 5e6}) == ("log10", 5e6)
+    assert _transform_for("max_stress_mpa", 36525.0, {}) == ("identity", None)

@@ -27,6 +27,7 @@ BOOKKEEPING = (
     "wall_time_s",
 )
 DEFAULT_LIFE_CAP = 36525.0  # days: 100 years, beyond any clip maintenance horizon
+PAPER_CYCLES_PER_DAY = 8160.0  # spec §3: 6 cars x 20 trains/h x 17 h/day x 4 wheelsets
 
 _EPILOG = """\
 examples:
@@ -64,9 +65,11 @@ def register(subparsers) -> None:
         description=(
             "Fit a GP (anisotropic Matérn 5/2 + white noise, restarts) to the ok samples of a "
             "study, report leave-one-out and K-fold Q², RMSE and 95 % coverage, save it to "
-            "RESULTS/surrogates/<output>.json|.npz with a parity plot. Outputs named life* "
-            "are modelled as log10 with infinite lives capped at --life-cap. Exit code 1 if "
-            "a surrogate's LOO Q² is below --q2-threshold."
+            "RESULTS/surrogates/<output>.json|.npz with a parity plot. Outputs whose name "
+            "contains 'life' are modelled as log10, infinite and longer lives set to a cap: "
+            "--life-cap for lives in days, --life-cap x 8160 (the paper's cycles per day) for "
+            "lives in cycles, or --cap NAME=VALUE. Exit code 1 if a surrogate's LOO Q² is "
+            "below --q2-threshold."
         ),
     )
     common(fit, "output column to fit (repeatable; default: every numeric output)")
@@ -74,9 +77,16 @@ def register(subparsers) -> None:
         "--life-cap",
         type=float,
         default=DEFAULT_LIFE_CAP,
-        metavar="VALUE",
-        help="cap for life* outputs in their units; inf and longer lives are "
-        f"set to it (default {DEFAULT_LIFE_CAP:g}, 100 years in days)",
+        metavar="DAYS",
+        help="cap of lives in days; inf and longer lives are set to it (default "
+        f"{DEFAULT_LIFE_CAP:g}, 100 years)",
+    )
+    fit.add_argument(
+        "--cap",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="cap of one life output, in its units (repeatable)",
     )
     fit.add_argument(
         "--nu",
@@ -231,6 +241,19 @@ def _load(results: Path, output: str):
     return load_surrogate(_surrogate_dir(results) / output)
 
 
+def _transform_for(output: str, life_cap_days: float, caps: dict):
+    """(transform, cap) of an output: log10 for lives, capped by unit; identity else."""
+    if "life" not in output:
+        return "identity", None
+    if output in caps:
+        return "log10", caps[output]
+    if "days" in output:
+        return "log10", life_cap_days
+    if "cycles" in output:
+        return "log10", life_cap_days * PAPER_CYCLES_PER_DAY
+    return "log10", None  # infinities refused with a message asking for --cap
+
+
 def _fit(args) -> int:
     from surrogates import GPSurrogate, cross_validate, save_surrogate
     from surrogates.plots import parity_plot
@@ -246,13 +269,17 @@ def _fit(args) -> int:
             f"--output {unknown} is not a numeric output of {args.results}; allowed: {outputs}"
         )
     nu = math.inf if args.nu == "inf" else args.nu if args.nu == "select" else float(args.nu)
+    try:
+        caps = {k: float(v) for k, v in _pairs(args.cap).items()}
+    except ValueError as exc:
+        return _error(f"--cap: {exc}")
     inadequate = []
     for output in chosen:
-        life = output.startswith("life")
+        transform, cap = _transform_for(output, args.life_cap, caps)
         model = GPSurrogate(
             problem,
-            transform="log10" if life else "identity",
-            cap=args.life_cap if life else None,
+            transform=transform,
+            cap=cap,
             nu=nu,
             n_restarts=args.restarts,
             random_state=args.seed,
@@ -269,7 +296,11 @@ def _fit(args) -> int:
         cv = cross_validate(model, k=5, seed=args.seed)
         json_path, _ = save_surrogate(model, _surrogate_dir(args.results) / output)
         parity_plot(model, _surrogate_dir(args.results) / f"{output}_parity.png", label=output)
-        scale = f"log10, {model.n_capped_} capped at {args.life_cap:g}" if life else "linear"
+        scale = (
+            "linear"
+            if transform == "identity"
+            else (f"log10, {model.n_capped_} capped at {cap:g}" if cap else "log10")
+        )
         print(
             f"{output}: n = {len(model.y_train_)} ({scale}), nu = {model.nu_:g}; "
             f"LOO Q² = {cv['q2_loo']:.3f}, RMSE = {cv['rmse_loo']:.3g}, 95 % coverage = "
@@ -337,6 +368,16 @@ def _sobol(args) -> int:
     with pd.option_context("display.width", 200, "display.max_rows", None):
         print(ranking.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
     return 0
+
+
+def _pairs(items) -> dict:
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"expects NAME=VALUE, got {item!r}")
+        out[key.strip()] = value.strip()
+    return out
 
 
 def _point(model, assignments: dict) -> dict:

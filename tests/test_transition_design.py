@@ -59,16 +59,27 @@ def test_stiffer_end_isolators_reduce_slab_end_uplift_at_fl1():
 
 
 def test_end_slab_sits_next_to_the_line_in_either_list_order():
-    sc = SMOOTH.replace(**{
-        "transition.end_slab_length": 10.0,
-        "track": (Section("FST", 60.0), Section("MRT", 75.0)),
-    })  # fmt: skip
+    """The slab at the line is cut into Ls − Le and Le; the section keeps its length."""
+    sc = SMOOTH.replace(**{"transition.end_slab_length": 10.0})
     lay = build_layout(sc)
-    np.testing.assert_allclose(lay.slab_length, [25.0, 25.0, 10.0])
-    rev = sc.replace(track=(Section("MRT", 75.0), Section("FST", 60.0)))
-    np.testing.assert_allclose(build_layout(rev).slab_length, [10.0, 25.0, 25.0])
-    with pytest.raises(ScenarioError, match="track\\[0\\].length"):
-        SMOOTH.replace(**{"transition.end_slab_length": 10.0}).validate()
+    np.testing.assert_allclose(lay.slab_length, [25.0, 25.0, 15.0, 10.0])
+    np.testing.assert_allclose(lay.slab_start[-1] + lay.slab_length[-1], 75.0)
+    rev = sc.replace(track=(Section("MRT", 75.0), Section("FST", 75.0)))
+    np.testing.assert_allclose(build_layout(rev).slab_length, [10.0, 15.0, 25.0, 25.0])
+    assert sc.replace(**{"transition.end_slab_length": 25.0}).key() == SMOOTH.key()
+
+
+def test_short_end_slab_keeps_modes_stable_and_resolution():
+    """A 5 m end slab gets NS·5/25 elastic modes (not 16, whose top mode would break
+    the explicit step) and runs; its rigid modes see the isolators under it only."""
+    from vtts.model import build_model
+
+    m = build_model(SMOOTH.replace(**{"transition.end_slab_length": 5.0}))
+    short = int(np.argmin(m.layout.slab_length))
+    assert m.layout.slab_length[short] == 5.0
+    used = np.abs(m.slab_shapes[m.layout.slab_of == short]).sum(axis=0) > 0
+    assert used.sum() == 2 + int(np.ceil(16 * 5 / 25))
+    assert run_global(m.scenario).summary()["contact_loss_steps"] == 0
 
 
 @pytest.mark.parametrize(

@@ -167,11 +167,17 @@ def build_model(sc: Scenario) -> Model:
     K_iso = np.zeros((n_slabs, ns2, ns2))
     C_iso = np.zeros((n_slabs, ns2, ns2))
     for j, ls in enumerate(layout.slab_length):
+        # a shorter slab keeps the spatial resolution of the regular one: NS · Ls_j / Ls
+        # elastic modes; the unused columns stay zero (decoupled, Ω = 1 rad/s, at rest)
+        nej = min(ne, int(np.ceil(ne * ls / sc.slab.length - 1e-9)))
+        n2 = 2 + nej
         on = layout.slab_of == j
-        slab_shapes[on] = slab_mode_shapes(xi[on], ls, ne)
-        Omega[j] = slab_frequencies(ls, sc.slab.bending_stiffness, mass[j], ne)
+        slab_shapes[np.ix_(on, np.arange(n2))] = slab_mode_shapes(xi[on], ls, nej)
+        Omega[j] = 1.0
+        Omega[j, :n2] = slab_frequencies(ls, sc.slab.bending_stiffness, mass[j], nej)
         iso = layout.isolator_slab == j
-        X = slab_mode_shapes(layout.isolator_xi[iso], ls, ne)
+        X = np.zeros((int(iso.sum()), ns2))
+        X[:, :n2] = slab_mode_shapes(layout.isolator_xi[iso], ls, nej)
         # Σj (ks Zs + cs Żs) X(xj): stiffer end isolators scale ks only
         K_iso[j] = sc.slab.support_stiffness * X.T @ (layout.isolator_factor[iso][:, None] * X)
         C_iso[j] = sc.slab.support_damping * X.T @ X

@@ -442,9 +442,10 @@ class Transition:
         Stiffness factor of those isolators, –. Sensible 1–5 (denser or stiffer
         springs under the slab end).
     end_slab_length : float or None
-        Length of the slab adjacent to the line, m; None = ``slab.length``. A
-        shorter end slab sags less at its free end. Must be a whole number of
-        fastener and isolator spacings; sensible 5–25 m.
+        Le, length of the slab adjacent to the line, m; None = ``slab.length``.
+        The regular slab at the line is cut in two, Ls − Le and Le (the short
+        one at the line), so the section keeps its length and gains one joint.
+        A whole number of isolator spacings; sensible 5–25 m.
     """
 
     zone_fasteners: int = 0
@@ -629,14 +630,12 @@ class Scenario:
                     f"a positive whole number of fastener spacings ({f.spacing} m)",
                 )
             if s.kind == "FST":
-                end = self.end_slab_length(i)
-                m = (s.length - end) / self.slab.length
-                if m < -1e-9 or abs(m - round(m)) > 1e-9 * max(1.0, m):
-                    extra = f" plus the end slab ({end} m)" if end else ""
+                m = s.length / self.slab.length
+                if abs(m - round(m)) > 1e-9 * max(1.0, m):
                     raise ScenarioError(
                         f"{p}.length",
                         s.length,
-                        f"a whole number of slab lengths ({self.slab.length} m){extra} on FST",
+                        f"a whole number of slab lengths ({self.slab.length} m) on FST",
                     )
                 k = self.slab.length / self.slab.support_spacing
                 if abs(k - round(k)) > 1e-9 * max(1.0, k):

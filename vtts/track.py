@@ -108,13 +108,14 @@ def zone_stiffness(k_section: float, k_line: float, rank: int, n: int, grading: 
 
 
 def _slab_lengths(sc: Scenario, i: int) -> list[float]:
-    """Slab lengths of FST section i in track order (the short end slab at the line)."""
-    end = sc.end_slab_length(i)
-    n = round((sc.track[i].length - end) / sc.slab.length)
-    regular = [sc.slab.length] * n
-    if not end:
-        return regular
-    return regular + [end] if i == 0 else [end] + regular
+    """Slab lengths of FST section i in track order: regular slabs, the one at the
+    line cut into Ls − Le and Le with the short end slab Le at the line."""
+    n = round(sc.track[i].length / sc.slab.length)
+    Ls, Le = sc.slab.length, sc.end_slab_length(i)
+    if not Le or Le == Ls:
+        return [Ls] * n
+    cut = [Ls - Le, Le]  # in track order for a section before the line
+    return [Ls] * (n - 1) + cut if i == 0 else cut[::-1] + [Ls] * (n - 1)
 
 
 def _cat(parts: list, dtype=float) -> np.ndarray:

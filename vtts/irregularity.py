@@ -33,7 +33,6 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.fft
 
-from vtts.errors import ScenarioError
 from vtts.scenario import ProfileIrregularity, RandomIrregularity
 
 __all__ = [
@@ -144,16 +143,7 @@ def band_variance(spectrum: str, k_min: float, k_max: float) -> float:
 
 
 def _check(irr: RandomIrregularity) -> None:
-    if irr.spectrum not in _SPECTRA:
-        raise ScenarioError("irregularity.spectrum", irr.spectrum, f"one of {SPECTRA}")
-    if not 0 < irr.min_wavelength < irr.max_wavelength:
-        raise ScenarioError(
-            "irregularity.min_wavelength",
-            irr.min_wavelength,
-            f"0 < min_wavelength < max_wavelength ({irr.max_wavelength} m)",
-        )
-    if irr.n_frequencies < 1:
-        raise ScenarioError("irregularity.n_frequencies", irr.n_frequencies, ">= 1")
+    irr.validate()
 
 
 def frequency_grid(irr: RandomIrregularity) -> tuple[np.ndarray, float]:

@@ -259,6 +259,20 @@ class RandomIrregularity:
     n_frequencies: int = 2_000
     seed: int = 0
 
+    def validate(self) -> RandomIrregularity:
+        """Check spectrum name, band and frequency count; raise :class:`ScenarioError`."""
+        if self.spectrum not in SPECTRA:
+            raise ScenarioError("irregularity.spectrum", self.spectrum, f"one of {SPECTRA}")
+        if not 0 < self.min_wavelength < self.max_wavelength:
+            raise ScenarioError(
+                "irregularity.min_wavelength",
+                self.min_wavelength,
+                f"0 < min_wavelength < max_wavelength ({self.max_wavelength} m)",
+            )
+        if self.n_frequencies < 1:
+            raise ScenarioError("irregularity.n_frequencies", self.n_frequencies, ">= 1")
+        return self
+
 
 @dataclass(frozen=True)
 class ProfileIrregularity:
@@ -726,22 +740,13 @@ class Scenario:
     def _validate_irregularity(self) -> None:
         irr = self.irregularity
         if isinstance(irr, RandomIrregularity):
-            if irr.spectrum not in SPECTRA:
-                raise ScenarioError("irregularity.spectrum", irr.spectrum, f"one of {SPECTRA}")
-            if not 0 < irr.min_wavelength < irr.max_wavelength:
-                raise ScenarioError(
-                    "irregularity.min_wavelength",
-                    irr.min_wavelength,
-                    f"0 < min_wavelength < max_wavelength ({irr.max_wavelength} m)",
-                )
+            irr.validate()
             if irr.max_wavelength > self.track_length:
                 raise ScenarioError(
                     "irregularity.max_wavelength",
                     irr.max_wavelength,
                     f"at most the track length ({self.track_length} m)",
                 )
-            if irr.n_frequencies < 2:
-                raise ScenarioError("irregularity.n_frequencies", irr.n_frequencies, ">= 2")
         elif isinstance(irr, ProfileIrregularity):
             if len(irr.x) != len(irr.z) or len(irr.x) < 2:
                 raise ScenarioError("irregularity.x", len(irr.x), "x and z of equal length >= 2")

@@ -1,10 +1,11 @@
 """Study files: parse, validate and describe a design of experiments over scenarios.
 
-A study file is TOML with three tables::
+A study file is TOML with three tables and an optional fourth::
 
     [study]                       # name, sampler, samples, seed; model, block optional
     [parameters]                  # dotted scenario path -> {low, high[, scale]} or {levels}
     [fixed]                       # dotted scenario path -> value, for every sample
+    [analysis]                    # optional: surrogates, Sobol', report (studies.analysis)
 
 Every check runs here, before anything is evaluated; a bad file raises
 :class:`StudyError` naming the file, the key and the reason.
@@ -20,6 +21,7 @@ from pathlib import Path
 
 import tomli_w
 
+from studies.analysis import AnalysisSettings, parse_analysis
 from vtts import Scenario, ScenarioError
 
 __all__ = ["Parameter", "StudyDefinition", "StudyError", "load_study", "parse_study", "SAMPLERS"]
@@ -127,6 +129,8 @@ class StudyDefinition:
         ``samples``.
     description : str
         Free text.
+    analysis : AnalysisSettings or None
+        The ``[analysis]`` table (None: not given; defaults apply when analysed).
     source : str
         File the definition was read from (not part of equality).
     """
@@ -140,6 +144,7 @@ class StudyDefinition:
     model: str | None = None
     block: int | None = None
     description: str = ""
+    analysis: AnalysisSettings | None = None
     source: str = field(default="<study>", compare=False)
 
     @property
@@ -190,7 +195,10 @@ class StudyDefinition:
                 params[p.name] = {"low": p.low, "high": p.high, "scale": p.scale}
                 if p.points is not None:
                     params[p.name]["points"] = p.points
-        return {"study": study, "parameters": params, "fixed": dict(self.fixed)}
+        out = {"study": study, "parameters": params, "fixed": dict(self.fixed)}
+        if self.analysis is not None:
+            out["analysis"] = self.analysis.to_dict()
+        return out
 
     def to_toml(self) -> str:
         """Study-file text of this definition."""
@@ -234,8 +242,10 @@ class _Checker:
 
     def definition(self, data: dict) -> StudyDefinition:
         for key in data:
-            if key not in ("study", "parameters", "fixed"):
-                self.fail(key, "unknown table; allowed: [study], [parameters], [fixed]")
+            if key not in ("study", "parameters", "fixed", "analysis"):
+                self.fail(
+                    key, "unknown table; allowed: [study], [parameters], [fixed], [analysis]"
+                )
         study = self.table(data, "study", required=True)
         for key in study:
             if key not in _STUDY_KEYS:
@@ -255,6 +265,9 @@ class _Checker:
         if model is not None and not _MODEL.match(model):
             self.fail("study.model", f"{model!r}: expected 'package.module:function'")
         description = self.string(study, "description") or ""
+        analysis = None
+        if "analysis" in data:
+            analysis = parse_analysis(self.table(data, "analysis"), self.fail)
 
         fixed = _flatten_fixed(self.table(data, "fixed"))
         raw_params = _flatten_parameters(self.table(data, "parameters"))
@@ -280,6 +293,7 @@ class _Checker:
             model=model,
             block=block,
             description=description,
+            analysis=analysis,
             source=self.source,
         )
         self.reference(definition)

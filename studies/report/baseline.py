@@ -1,0 +1,245 @@
+"""The report's baseline: the study's base scenario through the pipeline, both directions.
+
+The paper's figures (its Figs 7–11) need histories, which a study does not keep,
+so the base scenario is run at report time (≈ 2–4 s per direction with the real
+pipeline) and cached in ``<study>/report/baseline/<direction>/`` in the layout of
+``vtts simulate`` (``global.npz``, ``summary.json``, ``local/``) with a
+``meta.json`` naming the scenario key, the runner and the code version; a cache
+that matches all three is reused. A ``vtts simulate --local`` directory of the
+same scenario (by default ``results/paper_baseline``) is reused too.
+
+The runner is ``vtts.run_pipeline`` (global → clip FE → fatigue); while the clip
+FE model is not available it is ``vtts.run_global``, and the report says which
+parts that leaves out. A study's ``[analysis] pipeline`` names another one.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import datetime
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from studies.version import code_version
+
+__all__ = ["Baseline", "BaselineRun", "resolve_pipeline", "run_baseline", "direction_tag"]
+
+DIRECTIONS = ("FST->MRT", "MRT->FST")
+
+
+def direction_tag(direction: str) -> str:
+    """Folder name of a direction, as ``vtts simulate`` writes it (``FST_to_MRT``)."""
+    return direction.replace("->", "_to_")
+
+
+@dataclass(frozen=True)
+class BaselineRun:
+    """One direction of the baseline.
+
+    Attributes
+    ----------
+    direction : str
+    global_result : vtts.GlobalResult
+        Histories and extremes.
+    summary : dict
+        The pipeline summary (flat dict of scalars, units in the keys).
+    nephogram : Path or None
+        PNG of the clip stress field at its peak (paper Fig. 11), when the
+        runner has the clip FE model.
+    source : str
+        Where the run came from, in words.
+    wall_time_s : float or None
+        Duration of the run, s (None when reused from elsewhere).
+    """
+
+    direction: str
+    global_result: object
+    summary: dict
+    nephogram: Path | None
+    source: str
+    wall_time_s: float | None = None
+
+
+@dataclass(frozen=True)
+class Baseline:
+    """The baseline of a report.
+
+    Attributes
+    ----------
+    runs : dict
+        direction -> :class:`BaselineRun` (empty when it failed).
+    runner : str
+        Name of the runner.
+    local : bool
+        True when the runner includes the clip FE model and fatigue.
+    notes : tuple of str
+        What the runner leaves out, failures.
+    """
+
+    runs: dict = field(default_factory=dict)
+    runner: str = ""
+    local: bool = False
+    notes: tuple[str, ...] = ()
+
+
+def resolve_pipeline(spec=None):
+    """(runner, name, has_local) for a spec, a callable or None (vtts).
+
+    ``spec`` is ``"package.module:function"`` (resolved like a study's ``model``),
+    a callable, or None: ``vtts.run_pipeline`` if the clip FE model is
+    available, else ``vtts.run_global``.
+    """
+    if callable(spec):
+        return spec, getattr(spec, "__qualname__", repr(spec)), True
+    if spec is not None:
+        from studies.evaluate import resolve_model
+
+        return resolve_model(spec), spec, True
+    try:
+        from vtts.pipeline import run_pipeline
+    except ImportError:
+        from vtts import run_global
+
+        return run_global, "vtts.run_global", False
+    return run_pipeline, "vtts.run_pipeline", True
+
+
+def _nephogram(local_dir: Path) -> Path | None:
+    pngs = sorted(local_dir.glob("**/*.png")) if local_dir.is_dir() else []
+    named = [p for p in pngs if "nephogram" in p.name.lower()]
+    return (named or pngs or [None])[0]
+
+
+def _load(folder: Path, scenario):
+    """A stored run in the ``vtts simulate`` layout, if it is of ``scenario``."""
+    from vtts import GlobalResult
+
+    g_path, s_path = folder / "global.npz", folder / "summary.json"
+    if not (g_path.exists() and s_path.exists()):
+        return None
+    try:
+        g = GlobalResult.load(g_path)
+        summary = json.loads(s_path.read_text())
+    except (OSError, ValueError, KeyError):
+        return None
+    if g.scenario.key() != scenario.key():
+        return None
+    return g, summary
+
+
+def _run_one(runner, name, has_local, scenario, folder: Path):
+    t0 = time.perf_counter()
+    result = runner(scenario)
+    wall = time.perf_counter() - t0
+    g = getattr(result, "global_result", result)
+    summary = result.summary()
+    folder.mkdir(parents=True, exist_ok=True)
+    g.save(folder / "global.npz")
+    (folder / "summary.json").write_text(json.dumps(summary, indent=2))
+    local = getattr(result, "local", None)
+    if local is not None and hasattr(local, "write"):
+        local.write(folder / "local")
+    meta = {
+        "scenario_key": scenario.key(),
+        "runner": name,
+        "code_version": code_version(),
+        "wall_time_s": wall,
+        "finished": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+    }
+    (folder / "meta.json").write_text(json.dumps(meta, indent=2))
+    return g, summary, wall
+
+
+def run_baseline(
+    base_scenario,
+    cache_dir: str | Path,
+    *,
+    pipeline=None,
+    reuse: tuple[str | Path, ...] = (),
+    log=None,
+) -> Baseline:
+    """Run (or reuse) the base scenario in both directions.
+
+    Parameters
+    ----------
+    base_scenario : vtts.Scenario
+        The study's base scenario (its ``direction`` is replaced by each one).
+    cache_dir : str or Path
+        Cache folder, ``<study>/report/baseline``.
+    pipeline : str, callable or None
+        See :func:`resolve_pipeline`.
+    reuse : tuple of paths
+        ``vtts simulate`` output folders to take a matching run from.
+    log : callable(str), optional
+        Progress lines.
+
+    Returns
+    -------
+    Baseline
+        Never raises for a failing run: the failure is a note.
+    """
+    say = log or (lambda _m: None)
+    try:
+        runner, name, has_local = resolve_pipeline(pipeline)
+    except ValueError as exc:
+        return Baseline(notes=(f"the baseline runner cannot be loaded: {exc}",))
+    notes = []
+    if not has_local:
+        notes.append(
+            "the clip FE model (vtts.local) is not available in this build: the baseline ran "
+            "the global model only (vtts.run_global), so clip stresses, the nephogram and the "
+            "fatigue chain at report time cannot be shown"
+        )
+    cache = Path(cache_dir)
+    runs = {}
+    for direction in DIRECTIONS:
+        scenario = base_scenario.replace(direction=direction)
+        tag = direction_tag(direction)
+        folder = cache / tag
+        found = None
+        for other in reuse:
+            other = Path(other) / tag
+            loaded = _load(other, scenario)
+            if loaded and (not has_local or "life_days_rainflow" in loaded[1]):
+                stamp = datetime.datetime.fromtimestamp((other / "global.npz").stat().st_mtime)
+                found = BaselineRun(
+                    direction,
+                    loaded[0],
+                    loaded[1],
+                    _nephogram(other / "local"),
+                    f"reused from {other} (written {stamp:%Y-%m-%d %H:%M}; same scenario key)",
+                )
+                break
+        if found is None:
+            meta = {}
+            with contextlib.suppress(OSError, ValueError):
+                meta = json.loads((folder / "meta.json").read_text())
+            loaded = _load(folder, scenario)
+            if loaded and meta.get("runner") == name and meta.get("code_version") == code_version():
+                found = BaselineRun(
+                    direction,
+                    loaded[0],
+                    loaded[1],
+                    _nephogram(folder / "local"),
+                    f"{name}, cached in {folder} (same scenario key and code version)",
+                    meta.get("wall_time_s"),
+                )
+        if found is None:
+            say(f"baseline {direction}: running {name} ...")
+            try:
+                g, summary, wall = _run_one(runner, name, has_local, scenario, folder)
+            except Exception as exc:  # a failing baseline is a note in the report
+                notes.append(f"the baseline run {direction} failed: {type(exc).__name__}: {exc}")
+                continue
+            found = BaselineRun(
+                direction,
+                g,
+                summary,
+                _nephogram(folder / "local"),
+                f"{name}, run at report time in {wall:.1f} s",
+                wall,
+            )
+        runs[direction] = found
+    return Baseline(runs=runs, runner=name, local=has_local, notes=tuple(notes))

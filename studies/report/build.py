@@ -1,0 +1,173 @@
+"""``build_report``: a study's results → ``report/index.html`` and ``report/report.md``.
+
+Order: load everything once (:func:`studies.report.context.load_context`, which
+also runs or reuses the baseline), call every section of
+:data:`studies.report.sections.SECTIONS`, write the figures to
+``report/figures/*.png``, the markdown beside them, and one self-contained HTML
+page with the same figures embedded as base64 PNG (no network, no scripts).
+
+A section that raises is replaced by a note naming the error, in place, so one
+broken part never costs the rest of the report; ``Report.errors`` lists them.
+"""
+
+from __future__ import annotations
+
+import time
+import traceback
+from dataclasses import dataclass
+from pathlib import Path
+
+from studies.report.document import FIGURE_DIR, Section
+from studies.report.html import markdown_to_html, render_page, slug
+
+__all__ = ["Report", "build_report"]
+
+
+@dataclass(frozen=True)
+class Report:
+    """What :func:`build_report` wrote.
+
+    Attributes
+    ----------
+    html, markdown : Path
+        ``index.html`` and ``report.md``.
+    sections : list of Section
+    timings : dict
+        Seconds spent per stage (loading, baseline, each section, writing).
+    """
+
+    html: Path
+    markdown: Path
+    sections: list
+    timings: dict
+
+    @property
+    def figures(self) -> list:
+        return [f for s in self.sections for f in s.figures]
+
+    @property
+    def notes(self) -> list[str]:
+        return [n for s in self.sections for n in s.notes]
+
+    @property
+    def errors(self) -> list[str]:
+        return [f"{s.title}: {s.error}" for s in self.sections if s.error]
+
+    def line(self) -> str:
+        """One-line summary for the console."""
+        total = sum(self.timings.values())
+        return (
+            f"report: {self.html} ({len(self.sections)} sections, {len(self.figures)} figures, "
+            f"{len(self.notes)} parts not shown, {len(self.errors)} errors) in {total:.1f} s"
+        )
+
+
+def _run_section(fn, ctx) -> Section:
+    try:
+        return fn(ctx)
+    except Exception as exc:  # shown in place; the rest of the report goes on
+        title = (fn.__doc__ or fn.__name__).strip().splitlines()[0]
+        last = traceback.format_exc().strip().splitlines()[-1]
+        sec = Section(fn.__name__.removesuffix("_section"), title, error=f"{last}")
+        sec.markdown = (
+            f"> **Cannot show** this section: it failed with `{type(exc).__name__}: {exc}`\n"
+        )
+        sec.notes.append(f"section {fn.__name__}: {type(exc).__name__}: {exc}")
+        return sec
+
+
+def _document(ctx, sections) -> str:
+    d = ctx.definition
+    lines = [
+        f"# Study report: {d.name}",
+        "",
+        f"Built {ctx.built.isoformat()} (UTC) from `{ctx.study_dir}`. "
+        "Produced by `vtts report`; the same content is in `report.md` beside this page.",
+        "",
+    ]
+    lines += [
+        f"- [{i}. {s.title}](#{slug(f'{i}. {s.title}')})" for i, s in enumerate(sections, start=1)
+    ]
+    for i, s in enumerate(sections, start=1):
+        lines += ["", f"## {i}. {s.title}", "", s.markdown]
+    return "\n".join(lines).rstrip() + "\n"
+
+
+def build_report(
+    study_dir: str | Path,
+    out_dir: str | Path | None = None,
+    *,
+    settings=None,
+    baseline: bool = True,
+    pipeline=None,
+    reuse=None,
+    sections=None,
+    log=None,
+) -> Report:
+    """Write the report of a study.
+
+    Parameters
+    ----------
+    study_dir : str or Path
+        ``<results root>/<name>``.
+    out_dir : str or Path, optional
+        Default ``<study_dir>/report``.
+    settings : studies.analysis.AnalysisSettings, optional
+        Default: the study's ``[analysis]`` table, else the defaults.
+    baseline : bool
+        Run (or reuse) the base scenario in both directions (paper Figs 7–11).
+    pipeline : str, callable or None
+        Baseline runner ("package.module:function"); default the settings', else vtts.
+    reuse : sequence of paths, optional
+        ``vtts simulate`` folders whose matching runs are reused (default
+        ``<results root>/paper_baseline``).
+    sections : sequence of callables, optional
+        Section functions (default :data:`studies.report.sections.SECTIONS`).
+    log : callable(str), optional
+        Progress lines.
+
+    Returns
+    -------
+    Report
+    """
+    from studies.report.context import load_context
+    from studies.report.sections import SECTIONS
+
+    study_dir = Path(study_dir)
+    out = Path(out_dir) if out_dir is not None else study_dir / "report"
+    timings = {}
+    t0 = time.perf_counter()
+    ctx = load_context(
+        study_dir,
+        settings=settings,
+        baseline=baseline,
+        pipeline=pipeline,
+        reuse=reuse,
+        out_dir=out,
+        log=log,
+    )
+    timings.update(ctx.timings)
+    timings["context_other_s"] = max(0.0, time.perf_counter() - t0 - sum(ctx.timings.values()))
+    built = []
+    for fn in sections or SECTIONS:
+        t = time.perf_counter()
+        built.append(_run_section(fn, ctx))
+        timings[f"section_{fn.__name__}_s"] = time.perf_counter() - t
+    t = time.perf_counter()
+    figures = out / FIGURE_DIR
+    figures.mkdir(parents=True, exist_ok=True)
+    for stale in figures.glob("*.png"):
+        stale.unlink()
+    pngs = {}
+    for s in built:
+        for f in s.figures:
+            (out / f.path).write_bytes(f.png)
+            pngs[f.path] = f.png
+    text = _document(ctx, built)
+    md_path = out / "report.md"
+    md_path.write_text(text)
+    body = markdown_to_html(text, image=pngs.__getitem__)
+    html_path = out / "index.html"
+    html_path.write_text(render_page(f"Study report: {ctx.name}", body))
+    timings["write_s"] = time.perf_counter() - t
+    return Report(html=html_path, markdown=md_path, sections=built, timings=timings)

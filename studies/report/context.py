@@ -1,0 +1,210 @@
+"""Everything a report shows, loaded once: study, table, surrogates, Sobol', baseline.
+
+Nothing here fits or samples: surrogates and Sobol' tables are those saved by
+``vtts study run --analyse`` / ``vtts surrogate`` in ``<study>/surrogates/``;
+what is missing is recorded with the reason, for the sections to say in place.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import datetime
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pandas as pd
+
+from studies.analyse import design_life_days, surrogate_dir
+from studies.analysis import AnalysisSettings
+from studies.store import StudyStore, load_results
+
+__all__ = ["ReportContext", "load_context"]
+
+
+@dataclass
+class ReportContext:
+    """The inputs of every section.
+
+    Attributes
+    ----------
+    study_dir : Path
+    definition : studies.StudyDefinition
+    table : DataFrame
+        Results table (one row per finished sample).
+    design : DataFrame
+        Every planned sample: ``sample``, ``scenario_key``, ``seed`` and the inputs.
+    records : list of dict
+        The per-sample records (``finished``, ``host``, …).
+    settings : AnalysisSettings
+    analysis : dict or None
+        ``surrogates/analysis.json``, when the study was analysed.
+    surrogates : dict
+        output -> loaded ``GPSurrogate``.
+    missing : dict
+        output -> why there is no (usable) surrogate or Sobol' table.
+    sobol : dict
+        output -> Sobol' DataFrame (indexed by parameter).
+    baseline : studies.report.baseline.Baseline or None
+    design_cycles, cycles_per_day, design_life_days : float
+        Design life of the base scenario: cycles, 1/d, d.
+    built : datetime
+    timings : dict
+        Seconds spent loading each part.
+    """
+
+    study_dir: Path
+    definition: object
+    table: pd.DataFrame
+    design: pd.DataFrame
+    records: list
+    settings: AnalysisSettings
+    analysis: dict | None
+    surrogates: dict = field(default_factory=dict)
+    missing: dict = field(default_factory=dict)
+    sobol: dict = field(default_factory=dict)
+    baseline: object = None
+    design_cycles: float = 5e6
+    cycles_per_day: float = 8160.0
+    design_life_days: float = 5e6 / 8160.0
+    built: datetime.datetime = field(
+        default_factory=lambda: datetime.datetime.now(datetime.UTC).replace(microsecond=0)
+    )
+    timings: dict = field(default_factory=dict)
+
+    @property
+    def ok(self) -> pd.DataFrame:
+        """The ok samples."""
+        if not len(self.table):
+            return self.table
+        return self.table[self.table["status"] == "ok"].reset_index(drop=True)
+
+    @property
+    def name(self) -> str:
+        return self.definition.name
+
+
+def _design_frame(store: StudyStore, names) -> pd.DataFrame:
+    if not store.design_path.exists():
+        return pd.DataFrame(columns=["sample", "scenario_key", "seed", *names])
+    rows = [
+        {
+            "sample": d["sample"],
+            "scenario_key": d["scenario_key"],
+            "seed": d["seed"],
+            **{n: d["inputs"][n] for n in names},
+        }
+        for d in store.read_design()
+    ]
+    return pd.DataFrame(rows, columns=["sample", "scenario_key", "seed", *names])
+
+
+def _finite_count(table, output) -> int:
+    import numpy as np
+
+    if output not in table.columns:
+        return 0
+    y = pd.to_numeric(table[output], errors="coerce").to_numpy(float)
+    return int(np.sum(~np.isnan(y)))
+
+
+def load_context(
+    study_dir: str | Path,
+    *,
+    settings: AnalysisSettings | None = None,
+    baseline: bool = True,
+    pipeline=None,
+    reuse=None,
+    out_dir: str | Path | None = None,
+    log=None,
+) -> ReportContext:
+    """Load a study's results and what was learnt from them.
+
+    Parameters
+    ----------
+    study_dir : str or Path
+        ``<results root>/<name>``.
+    settings : AnalysisSettings, optional
+        Default: the study's ``[analysis]`` table, else the defaults.
+    baseline : bool
+        Run (or reuse) the base scenario in both directions.
+    pipeline : str, callable or None
+        Baseline runner (default: settings.pipeline, else vtts).
+    reuse : sequence of paths, optional
+        ``vtts simulate`` folders a matching baseline may be taken from
+        (default: ``<results root>/paper_baseline``).
+    out_dir : path, optional
+        The report folder (the baseline cache is ``<out_dir>/baseline``).
+    """
+    from surrogates import load_surrogate
+
+    t0 = time.perf_counter()
+    study_dir = Path(study_dir)
+    table, definition = load_results(study_dir)
+    store = StudyStore(study_dir)
+    settings = settings or definition.analysis or AnalysisSettings()
+    design = _design_frame(store, definition.names)
+    records = list(store.records().values())
+    analysis = None
+    folder = surrogate_dir(study_dir)
+    with contextlib.suppress(OSError, ValueError):
+        analysis = json.loads((folder / "analysis.json").read_text())
+    n_cycles, per_day, life_days = design_life_days(definition, settings)
+    ctx = ReportContext(
+        study_dir=study_dir,
+        definition=definition,
+        table=table,
+        design=design,
+        records=records,
+        settings=settings,
+        analysis=analysis,
+        design_cycles=n_cycles,
+        cycles_per_day=per_day,
+        design_life_days=life_days,
+    )
+    ctx.timings["load_results_s"] = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    logged = (analysis or {}).get("outputs", {})
+    for output in settings.outputs:
+        path = folder / f"{output}.json"
+        if not path.exists():
+            why = logged.get(output, {}).get("reason") or "no surrogate has been fitted"
+            ctx.missing[output] = why
+            continue
+        try:
+            model = load_surrogate(folder / output)
+        except (ValueError, OSError) as exc:
+            ctx.missing[output] = f"the saved surrogate cannot be loaded: {exc}"
+            continue
+        now = _finite_count(ctx.ok, output)
+        if len(model.y_train_) != now:
+            ctx.missing[output] = (
+                f"the saved surrogate was fitted on {len(model.y_train_)} samples but the "
+                f"study now has {now} ok values of {output}: it is stale (rerun the analysis)"
+            )
+            continue
+        ctx.surrogates[output] = model
+        sobol_path = folder / f"sobol_{output}.csv"
+        if sobol_path.exists():
+            df = pd.read_csv(sobol_path, index_col=0)
+            if "flag" in df:
+                df["flag"] = df["flag"].fillna("")
+            ctx.sobol[output] = df
+    ctx.timings["load_surrogates_s"] = time.perf_counter() - t1
+    if baseline:
+        from studies.report.baseline import run_baseline
+
+        t2 = time.perf_counter()
+        out_dir = Path(out_dir) if out_dir is not None else study_dir / "report"
+        if reuse is None:
+            reuse = (study_dir.parent / "paper_baseline",)
+        ctx.baseline = run_baseline(
+            definition.base_scenario(),
+            out_dir / "baseline",
+            pipeline=pipeline if pipeline is not None else settings.pipeline,
+            reuse=tuple(reuse),
+            log=log,
+        )
+        ctx.timings["baseline_s"] = time.perf_counter() - t2
+    return ctx

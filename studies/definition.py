@@ -1,11 +1,12 @@
 """Study files: parse, validate and describe a design of experiments over scenarios.
 
-A study file is TOML with three tables and an optional fourth::
+A study file is TOML with three tables and optional others::
 
     [study]                       # name, sampler, samples, seed; model, block optional
     [parameters]                  # dotted scenario path -> {low, high[, scale]} or {levels}
     [fixed]                       # dotted scenario path -> value, for every sample
     [analysis]                    # optional: surrogates, Sobol', report (studies.analysis)
+    [[points]]                    # sampler = "points" only: the samples (studies.points)
 
 Every check runs here, before anything is evaluated; a bad file raises
 :class:`StudyError` naming the file, the key and the reason.
@@ -22,11 +23,12 @@ from pathlib import Path
 import tomli_w
 
 from studies.analysis import AnalysisSettings, parse_analysis
+from studies.points import parse_points
 from vtts import Scenario, ScenarioError
 
 __all__ = ["Parameter", "StudyDefinition", "StudyError", "load_study", "parse_study", "SAMPLERS"]
 
-SAMPLERS = ("lhs", "sobol", "factorial")
+SAMPLERS = ("lhs", "sobol", "factorial", "points")
 SCALES = ("linear", "log")
 _STUDY_KEYS = {"name", "description", "sampler", "samples", "seed", "model", "block"}
 _RANGE_KEYS = {"low", "high", "scale", "points"}
@@ -110,9 +112,10 @@ class StudyDefinition:
         Study name; results go to ``<results root>/<name>/``.
     sampler : str
         ``"lhs"`` (optimised Latin hypercube), ``"sobol"`` (scrambled, nested
-        prefixes) or ``"factorial"`` (full grid).
+        prefixes), ``"factorial"`` (full grid) or ``"points"`` (given points).
     samples : int
-        Number of samples (for ``factorial``: the grid size).
+        Number of samples (for ``factorial``: the grid size; for ``points``: the
+        number of points).
     seed : int
         Study seed, >= 0: entropy of the design and of every sample's seed.
     parameters : tuple of Parameter
@@ -131,6 +134,9 @@ class StudyDefinition:
         Free text.
     analysis : AnalysisSettings or None
         The ``[analysis]`` table (None: not given; defaults apply when analysed).
+    points : tuple of dict
+        ``points`` sampler only: {parameter name: value} of every sample, in order
+        (see :mod:`studies.points`).
     source : str
         File the definition was read from (not part of equality).
     """
@@ -145,6 +151,7 @@ class StudyDefinition:
     block: int | None = None
     description: str = ""
     analysis: AnalysisSettings | None = None
+    points: tuple = ()
     source: str = field(default="<study>", compare=False)
 
     @property
@@ -198,6 +205,8 @@ class StudyDefinition:
         out = {"study": study, "parameters": params, "fixed": dict(self.fixed)}
         if self.analysis is not None:
             out["analysis"] = self.analysis.to_dict()
+        if self.points:
+            out["points"] = [dict(p) for p in self.points]
         return out
 
     def to_toml(self) -> str:
@@ -242,9 +251,11 @@ class _Checker:
 
     def definition(self, data: dict) -> StudyDefinition:
         for key in data:
-            if key not in ("study", "parameters", "fixed", "analysis"):
+            if key not in ("study", "parameters", "fixed", "analysis", "points"):
                 self.fail(
-                    key, "unknown table; allowed: [study], [parameters], [fixed], [analysis]"
+                    key,
+                    "unknown table; allowed: [study], [parameters], [fixed], [analysis], "
+                    "[[points]]",
                 )
         study = self.table(data, "study", required=True)
         for key in study:
@@ -257,7 +268,8 @@ class _Checker:
         if sampler not in SAMPLERS:
             self.fail("study.sampler", f"{sampler!r} is not one of {SAMPLERS}")
         seed = self.integer(study, "seed", minimum=0, required=True)
-        samples = self.integer(study, "samples", minimum=1, required=sampler != "factorial")
+        given = sampler in ("factorial", "points")  # samples follow from the grid / the points
+        samples = self.integer(study, "samples", minimum=1, required=not given)
         block = self.integer(study, "block", minimum=1)
         if block is not None and sampler != "lhs":
             self.fail("study.block", "only the lhs sampler is generated in blocks")
@@ -283,6 +295,11 @@ class _Checker:
             if samples is not None and samples != grid:
                 self.fail("study.samples", f"= {samples}, but the factorial grid has {grid} points")
             samples = grid
+        points = parse_points(data.get("points"), params, sampler, self.fail)
+        if sampler == "points":
+            if samples is not None and samples != len(points):
+                self.fail("study.samples", f"= {samples}, but [[points]] has {len(points)}")
+            samples = len(points)
         definition = StudyDefinition(
             name=name,
             sampler=sampler,
@@ -294,6 +311,7 @@ class _Checker:
             block=block,
             description=description,
             analysis=analysis,
+            points=points,
             source=self.source,
         )
         self.reference(definition)

@@ -11,6 +11,8 @@ Every sampler is deterministic in the study seed and *prefix-stable*: the first
   seed. Raising ``samples`` appends blocks; each full block is a Latin hypercube.
 - ``factorial``: the full grid (levels × grid points) in ``itertools.product``
   order.
+- ``points``: the study file's ``[[points]]`` in file order (``studies.points``);
+  appending points extends the study.
 
 Categorical parameters map a unit column to level indices; inside an LHS block
 the mapping goes through the point's stratum, so every level gets
@@ -143,6 +145,8 @@ def design_values(definition: StudyDefinition, block: int | None = None) -> list
         ``[{parameter name: value}, ...]`` of length ``definition.samples``.
     """
     params = definition.parameters
+    if definition.sampler == "points":
+        return [{n: p[n] for n in definition.names} for p in definition.points]
     if definition.sampler == "factorial":
         grids = [grid_values(p) for p in params]
         return [dict(zip(definition.names, c, strict=True)) for c in itertools.product(*grids)]

@@ -189,7 +189,7 @@ def load_context(
         if sobol_path.exists():
             df = pd.read_csv(sobol_path, index_col=0)
             if "flag" in df:
-                df["flag"] = df["flag"].fillna("")
+                df["flag"] = df["flag"].astype(object).fillna("")
             ctx.sobol[output] = df
     ctx.timings["load_surrogates_s"] = time.perf_counter() - t1
     if baseline:

@@ -49,6 +49,8 @@ class AxisInfo:
     has_data: bool
     legend_overlaps_axes: bool
     kind: str  # "plot" or "colorbar"
+    xcategorical: bool = False  # ticks are names (fasteners, parameters, levels), not numbers
+    ycategorical: bool = False
 
 
 @dataclass(frozen=True)
@@ -101,6 +103,26 @@ class Section:
     error: str | None = None
 
 
+def _categorical(labels) -> bool:
+    texts = [t.get_text() for t in labels if t.get_text()]
+    if not texts:
+        return False
+    for text in texts:
+        try:
+            float(
+                text.replace("−", "-")
+                .replace("$", "")
+                .replace("\\mathdefault{", "")
+                .replace("}", "")
+                .replace("^", "e")
+                .replace("\\times", "")
+            )
+        except ValueError:
+            continue
+        return False
+    return True
+
+
 def _axis_info(fig) -> tuple[AxisInfo, ...]:
     renderer = fig.canvas.get_renderer()
     out = []
@@ -114,7 +136,7 @@ def _axis_info(fig) -> tuple[AxisInfo, ...]:
             a, b = leg.get_window_extent(renderer), ax.get_window_extent(renderer)
             w = min(a.x1, b.x1) - max(a.x0, b.x0)
             h = min(a.y1, b.y1) - max(a.y0, b.y0)
-            overlap = w > 1 and h > 1
+            overlap = bool(w > 1 and h > 1)
         has_data = bool(ax.lines or ax.collections or ax.patches or ax.images)
         out.append(
             AxisInfo(
@@ -125,6 +147,8 @@ def _axis_info(fig) -> tuple[AxisInfo, ...]:
                 has_data=has_data,
                 legend_overlaps_axes=overlap,
                 kind="colorbar" if is_cbar else "plot",
+                xcategorical=_categorical(ax.get_xticklabels()),
+                ycategorical=_categorical(ax.get_yticklabels()),
             )
         )
     return tuple(out)

@@ -113,12 +113,16 @@ def _color(levels, level) -> str:
     return LEVEL_COLORS[levels.index(level) % len(LEVEL_COLORS)] if level in levels else "k"
 
 
-def _values(param, frame):
-    q = input_quantity(param.name)
-    return frame[param.name].to_numpy(float) * q.factor, q
-
-
 # ---------------------------------------------------------------- the DOE
+def _padded(param, factor: float, pad: float = 0.03) -> tuple[float, float]:
+    """The declared range, in displayed units, with a margin (in log space if log)."""
+    lo, hi = param.low * factor, param.high * factor
+    if param.scale == "log":
+        r = (hi / lo) ** pad
+        return lo / r, hi * r
+    return lo - pad * (hi - lo), hi + pad * (hi - lo)
+
+
 def coverage_figure(design, table, definition) -> Figure | None:
     """Pairwise coverage of the continuous inputs: planned, ok and failed samples.
 
@@ -146,12 +150,9 @@ def coverage_figure(design, table, definition) -> Figure | None:
                 ax.set_axis_off()
                 continue
             if i == j:
-                xs, q = _values(pi, design)
-                bins = (
-                    np.geomspace(xs.min(), xs.max(), 13)
-                    if pi.scale == "log"
-                    else np.linspace(xs.min(), xs.max(), 13)
-                )
+                q = input_quantity(pi.name)
+                lo, hi = pi.low * q.factor, pi.high * q.factor  # the declared range
+                bins = np.geomspace(lo, hi, 13) if pi.scale == "log" else np.linspace(lo, hi, 13)
                 stacks, colors, names = [], [], []
                 for level in levels:
                     sel = design if level is None else design[design[cat] == level]
@@ -193,6 +194,8 @@ def coverage_figure(design, table, definition) -> Figure | None:
                 )
             ax.set_xlabel(xs_q.label)
             ax.set_ylabel(ys_q.label)
+            ax.set_xlim(*_padded(pj, xs_q.factor))
+            ax.set_ylim(*_padded(pi, ys_q.factor))
             if pj.scale == "log":
                 _plain_log(ax, "x")
             if pi.scale == "log":
@@ -508,7 +511,7 @@ def response_surface_figure(
     cb = fig.colorbar(mappable, ax=list(axes), ticks=np.arange(math.ceil(lo), hi + 1e-9, 1.0))
     cb.ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _p: f"{10**v:g}"))
     capped = any(p[1].max() >= z_cap - 1e-9 for p in panels)
-    cb.set_label(f"median {qo.label}" + (", top: ≥ cap" if capped else ""))
+    cb.set_label(f"median {qo.text}{', top: ≥ cap' if capped else ''} ({qo.unit})")
     from matplotlib.lines import Line2D
 
     legend = [

@@ -10,6 +10,7 @@ __all__ = ["register"]
 _EPILOG = """\
 examples:
   vtts study run studies/tts_doe.toml --n-jobs 2
+  vtts study run studies/tts_doe.toml --n-jobs 2 --analyse   # + surrogates, Sobol', report
   vtts study run studies/tts_doe.toml --backend dask --scheduler tcp://host:8786
   vtts study status results/tts_doe
   vtts study table results/tts_doe --csv > tts_doe.csv
@@ -65,6 +66,12 @@ def register(subparsers) -> None:
     run.add_argument("--retry-failed", action="store_true", help="recompute failed samples")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
     run.add_argument(
+        "--analyse",
+        action="store_true",
+        help="after the run, fit surrogates and Sobol' indices of the [analysis] outputs and "
+        "write the report (RESULTS_ROOT/<name>/report/index.html); see `vtts report --help`",
+    )
+    run.add_argument(
         "--dry-run",
         action="store_true",
         help="validate and report what would run; evaluate nothing",
@@ -117,7 +124,31 @@ def _run(args) -> int:
     print(summary.line())
     if summary.interrupted:
         return 130
+    if args.analyse:
+        status = _analyse(summary.path, definition)
+        if status:
+            return status
     return 1 if summary.failed else 0
+
+
+def _analyse(path, definition) -> int:
+    """Surrogates, Sobol' indices and the report of a finished run."""
+    from studies.analyse import analyse_study
+    from studies.report import build_report
+
+    try:
+        log = analyse_study(path, definition.analysis, log=print)
+        for line in log.lines():
+            print(line)
+        report = build_report(path, log=print)
+    except (FileNotFoundError, ValueError) as exc:
+        return _error(f"analysis: {exc}")
+    for note in report.notes:
+        print(f"not shown: {note}")
+    for error in report.errors:
+        print(f"report section failed: {error}", file=sys.stderr)
+    print(report.line())
+    return 1 if report.errors else 0
 
 
 def _dry_run(definition, root, retry_failed: bool) -> int:

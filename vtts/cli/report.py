@@ -1,0 +1,113 @@
+"""``vtts report``: a study's results as one self-contained HTML page and its markdown.
+
+Glue only: the work is done by ``studies.report`` (and ``studies.analyse`` with
+``--analyse``); this module is the top layer and nothing imports it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+__all__ = ["register"]
+
+_EPILOG = """\
+examples:
+  vtts report results/tts_doe                 # -> results/tts_doe/report/index.html, report.md
+  vtts report results/tts_doe --analyse       # fit surrogates and Sobol' indices first
+  vtts report results/tts_doe --no-baseline   # skip the base-scenario runs (Figs 7-11)
+  vtts study run studies/tts_doe.toml --n-jobs 2 --analyse   # the whole chain in one command
+"""
+
+
+_DESCRIPTION = """\
+Write RESULTS/report/index.html (one self-contained page, figures embedded) and
+report.md beside it:
+  - the study: definition, samples, failures, run time, provenance;
+  - the base scenario in both directions in the paper's terms (Figs 7-11, the
+    fatigue chain beside the paper's numbers), run at report time or reused;
+  - the design of experiments: coverage, outputs against each input;
+  - the surrogates: leave-one-out parity, Q², coverage, clip-life maps over
+    speed x slab stiffness with the design-life contour, the S-N curve;
+  - the Sobol' indices and the ranking of the parameters.
+Parts that cannot be shown (no surrogate yet, too few samples) say so in place.
+Settings (outputs, Sobol' n, design life, baseline runner) come from the study
+file's [analysis] table.
+"""
+
+
+def register(subparsers) -> None:
+    """Add the ``report`` sub-command."""
+    p = subparsers.add_parser(
+        "report",
+        help="turn a study's results into an HTML report (and its markdown)",
+        description=_DESCRIPTION,
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("results", type=Path, help="study results directory, e.g. results/tts_doe")
+    p.add_argument("--out", type=Path, metavar="DIR", help="report folder (default RESULTS/report)")
+    p.add_argument(
+        "--analyse",
+        action="store_true",
+        help="first fit the surrogates and Sobol' indices of the [analysis] outputs "
+        "(written to RESULTS/surrogates/)",
+    )
+    p.add_argument(
+        "--no-baseline",
+        action="store_true",
+        help="do not run the base scenario (the report says the paper's figures are skipped)",
+    )
+    p.add_argument(
+        "--pipeline",
+        metavar="MODULE:FUNCTION",
+        help="runner of the baseline, function(scenario) -> pipeline result (default: the "
+        "study's [analysis] pipeline, else vtts.run_pipeline)",
+    )
+    p.add_argument(
+        "--reuse",
+        action="append",
+        type=Path,
+        metavar="DIR",
+        help="a `vtts simulate --local` folder whose runs of the same scenario are reused "
+        "(repeatable; default RESULTS/../paper_baseline)",
+    )
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from studies.report import build_report
+
+    if not (args.results / "study.toml").exists():
+        print(
+            f"vtts report: error: {args.results}: no study.toml; is this a study results "
+            "directory (e.g. results/tts_doe)?",
+            file=sys.stderr,
+        )
+        return 2
+    try:
+        if args.analyse:
+            from studies.analyse import analyse_study
+
+            log = analyse_study(args.results, log=print)
+            for line in log.lines():
+                print(line)
+        report = build_report(
+            args.results,
+            args.out,
+            baseline=not args.no_baseline,
+            pipeline=args.pipeline,
+            reuse=args.reuse,
+            log=print,
+        )
+    except (FileNotFoundError, ValueError) as exc:
+        print(f"vtts report: error: {exc}", file=sys.stderr)
+        return 2
+    for note in report.notes:
+        print(f"not shown: {note}")
+    for error in report.errors:
+        print(f"section failed: {error}", file=sys.stderr)
+    print(report.line())
+    print(f"markdown: {report.markdown}")
+    return 1 if report.errors else 0

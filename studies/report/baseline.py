@@ -73,7 +73,8 @@ class Baseline:
     runner : str
         Name of the runner.
     local : bool
-        True when the runner includes the clip FE model and fatigue.
+        True when the runs include the clip FE model and fatigue (clip stresses in
+        the summaries).
     notes : tuple of str
         What the runner leaves out, failures.
     """
@@ -89,7 +90,8 @@ def resolve_pipeline(spec=None):
 
     ``spec`` is ``"package.module:function"`` (resolved like a study's ``model``),
     a callable, or None: ``vtts.run_pipeline`` if the clip FE model is
-    available, else ``vtts.run_global``.
+    available, else ``vtts.run_global``. ``has_local`` is False only for that
+    fallback (what a given runner returns is seen from its results).
     """
     if callable(spec):
         return spec, getattr(spec, "__qualname__", repr(spec)), True
@@ -129,7 +131,7 @@ def _load(folder: Path, scenario):
     return g, summary
 
 
-def _run_one(runner, name, has_local, scenario, folder: Path):
+def _run_one(runner, name, scenario, folder: Path):
     t0 = time.perf_counter()
     result = runner(scenario)
     wall = time.perf_counter() - t0
@@ -229,7 +231,7 @@ def run_baseline(
         if found is None:
             say(f"baseline {direction}: running {name} ...")
             try:
-                g, summary, wall = _run_one(runner, name, has_local, scenario, folder)
+                g, summary, wall = _run_one(runner, name, scenario, folder)
             except Exception as exc:  # a failing baseline is a note in the report
                 notes.append(f"the baseline run {direction} failed: {type(exc).__name__}: {exc}")
                 continue
@@ -242,4 +244,5 @@ def run_baseline(
                 wall,
             )
         runs[direction] = found
-    return Baseline(runs=runs, runner=name, local=has_local, notes=tuple(notes))
+    local = bool(runs) and all("max_stress_mpa" in r.summary for r in runs.values())
+    return Baseline(runs=runs, runner=name, local=local, notes=tuple(notes))

@@ -399,9 +399,9 @@ def baseline_section(ctx) -> Section:
     if not shown:
         w.note(
             "the clip stress nephogram (Fig. 11)",
-            "the baseline runner wrote no nephogram (no clip FE model in this build)"
-            if not b.local
-            else "the pipeline's local result wrote no PNG",
+            "the pipeline's local result wrote no PNG"
+            if b.local
+            else "the baseline runs have no clip FE part (global model only)",
         )
     w.h("Fatigue chain beside the paper's")
     _fatigue_chain(w, ctx, summaries)

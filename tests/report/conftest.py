@@ -1,4 +1,4 @@
-"""A small fake study, run, analysed and reported once per test module."""
+"""A small fake study, run, analysed and reported once per test session."""
 
 from __future__ import annotations
 
@@ -42,7 +42,7 @@ def write_study(
     return path
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def built(tmp_path_factory):
     """(Report, study results dir) of a 32-sample fake study with surrogates and Sobol'."""
     from studies import run_study

@@ -34,12 +34,15 @@ class Report:
     sections : list of Section
     timings : dict
         Seconds spent per stage (loading, baseline, each section, writing).
+    baseline : studies.report.baseline.Baseline or None
+        The baseline runs shown (runner, notes).
     """
 
     html: Path
     markdown: Path
     sections: list
     timings: dict
+    baseline: object = None
 
     @property
     def figures(self) -> list:
@@ -170,4 +173,4 @@ def build_report(
     html_path = out / "index.html"
     html_path.write_text(render_page(f"Study report: {ctx.name}", body))
     timings["write_s"] = time.perf_counter() - t
-    return Report(html=html_path, markdown=md_path, sections=built, timings=timings)
+    return Report(html_path, md_path, built, timings, ctx.baseline)

@@ -460,14 +460,14 @@ def _fatigue_chain(w: Writer, ctx, summaries: dict) -> None:
         "life, rainflow + Miner (d)",
     ]
     rows = [
-        [
+        [  # as published
             "paper, 120 km/h FST→MRT",
             PAPER["clip"],
-            PAPER["max_stress_mpa"],
-            PAPER["min_stress_mpa"],
-            PAPER["goodman_amplitude_mpa"],
-            PAPER["life_cycles"],
-            PAPER["life_days"],
+            "1050",
+            "535",
+            "681.22",
+            "1093956.4",
+            "134",
             "–",
         ],
         [
@@ -484,8 +484,8 @@ def _fatigue_chain(w: Writer, ctx, summaries: dict) -> None:
     have = False
     for d, s in summaries.items():
         for clip, suffix in (("FR1", "_FR1"), (s.get("worst_clip"), "")):
-            if f"max_stress_mpa{suffix}" not in s:
-                continue
+            if f"max_stress_mpa{suffix}" not in s or (not suffix and clip == "FR1"):
+                continue  # the worst clip is FR1: one row
             have = True
             rows.append(
                 [

@@ -230,17 +230,29 @@ def run_baseline(
                 )
         if found is None:
             say(f"baseline {direction}: running {name} ...")
+            used = name
             try:
                 g, summary, wall = _run_one(runner, name, scenario, folder)
             except Exception as exc:  # a failing baseline is a note in the report
                 notes.append(f"the baseline run {direction} failed: {type(exc).__name__}: {exc}")
-                continue
+                if pipeline is not None or name != "vtts.run_pipeline":
+                    continue
+                # the paper's Figs 7-10 need only the global model: show those at least
+                from vtts import run_global
+
+                used = "vtts.run_global"
+                notes[-1] += "; Figs 7–10 below come from the global model alone (vtts.run_global)"
+                try:
+                    g, summary, wall = _run_one(run_global, used, scenario, folder / "global")
+                except Exception as exc2:
+                    notes.append(f"vtts.run_global failed too: {type(exc2).__name__}: {exc2}")
+                    continue
             found = BaselineRun(
                 direction,
                 g,
                 summary,
                 _nephogram(folder / "local"),
-                f"{name}, run at report time in {wall:.1f} s",
+                f"{used}, run at report time in {wall:.1f} s",
                 wall,
             )
         runs[direction] = found

@@ -8,6 +8,7 @@ import re
 import pandas as pd
 import pytest
 
+from studies.analysis import AnalysisSettings
 from studies.report import build_report
 from studies.report.sections import baseline_section
 
@@ -239,3 +240,29 @@ def test_baseline_reuses_a_matching_simulate_folder(built, tmp_path):
         study_dir, tmp_path / "r2", reuse=[tmp_path / "paper_baseline"], sections=[baseline_section]
     )
     assert "reused from" not in out.sections[0].markdown
+
+
+def test_failing_default_pipeline_falls_back_to_the_global_model(built, tmp_path, monkeypatch):
+    """If vtts.run_pipeline raises, Figs 7–10 still come from vtts.run_global, and the
+    report says so; the clip parts are noted in place."""
+    import vtts
+    from studies.report import baseline as baseline_module
+    from tests.report import fake_pipeline
+
+    def broken(scenario):
+        raise ValueError("clip model diverged (test)")
+
+    monkeypatch.setattr(
+        baseline_module, "resolve_pipeline", lambda spec: (broken, "vtts.run_pipeline", True)
+    )
+    monkeypatch.setattr(vtts, "run_global", fake_pipeline._global)
+    _, study_dir = built
+    out = build_report(
+        study_dir, tmp_path, settings=AnalysisSettings(), sections=[baseline_section]
+    )
+    (section,) = out.sections
+    notes = " ".join(section.notes)
+    assert notes.count("clip model diverged (test)") == 2
+    assert "Figs 7–10 below come from the global model alone" in notes
+    assert "fig07_fastener_force_histories" in {f.name for f in section.figures}
+    assert "nephogram" in notes

@@ -1,0 +1,577 @@
+"""Transition redesign (issue 7): which design gives the clips next to the line their
+design life at every operating speed, with the least extra construction?
+
+From a finished redesign study (``studies/transition_redesign.toml``: design
+variables × speed × direction, run by :func:`studies.run_study`):
+
+1. **Surrogate.** A GP of log10 worst near-line clip life
+   (``min_life_days_rainflow_near_line``, capped) over every input
+   (:mod:`studies.redesign_surrogate`).
+2. **Adaptive sampling.** ``adaptive_rounds`` batches of ``adaptive_points``
+   proposals near the design-life contour (``surrogates.propose``, criterion
+   ``"contour"``, target = design cycles / cycles per day), snapped to whole
+   numbers and levels, run by the full model as a ``points`` study
+   (``<study>/redesign/adaptive``), the GP refitted after each batch.
+3. **Candidates.** A Sobol' set of designs (design variables only, plus the
+   traditional transition), each judged at its worst operating point (speed
+   grid × both directions) by the GP's lower one-sided 95 % bound; cost proxy
+   from :mod:`studies.redesign_cost`; Pareto set of (cost, bound).
+4. **Choice.** The Pareto set is refined by a local search on the surrogate;
+   per margin M (1, 2, 4), the cheapest Pareto design whose bound reaches M ×
+   the design life (:mod:`studies.redesign_search`).
+5. **Re-verification.** Each chosen design, and the traditional transition, run
+   by the full model at both ends of the speed range and the surrogate's worst
+   speed, in both directions (``<study>/redesign/verify``, a ``points`` study).
+   A design whose full-model life misses the design life is rejected; its runs
+   join the training data and steps 3–5 repeat (``verify_rounds``).
+6. **Recommendation.** Among the verified designs, those whose *full-model*
+   worst life reaches the design life, non-dominated in (cost, full-model
+   life), cheapest first. The life shown for them is the full model's; the
+   surrogate's prediction (of the round that chose them, before their runs) and
+   its error are beside it.
+
+Everything is deterministic in the settings' seed, and resumable: the full-model
+runs are studies (kept per sample); rerunning replays the surrogate rounds and
+finds every run stored. Outputs in ``<study>/redesign/`` (see
+:func:`write_outputs`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+import warnings
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from studies.definition import StudyDefinition, StudyError
+from studies.points import points_study
+from studies.redesign_cost import COST_COLUMNS, CostWeights
+from studies.redesign_search import choose_designs, judge, prepare, refine_front
+from studies.redesign_space import DesignSpace
+from studies.redesign_surrogate import OBJECTIVE, fit_life_surrogate, point_predictions
+from studies.redesign_tables import recommend, verified_designs
+from studies.runner import run_study
+from studies.store import load_results
+from surrogates import propose, save_surrogate
+from surrogates.errors import SurrogateQualityWarning
+from vtts.fatigue import cycles_per_day
+
+__all__ = [
+    "RedesignSettings",
+    "RedesignResult",
+    "redesign",
+    "run_redesign",
+    "design_life_days",
+    "choose_designs",
+    "REDESIGN_DIR",
+]
+
+REDESIGN_DIR = "redesign"
+_PRED = ["surrogate_median_days", "surrogate_q05_days", "surrogate_q95_days"]
+_WORST = ["life_lower_days", "life_median_days", "worst_speed_kmh", "worst_direction"]
+
+
+@dataclass(frozen=True)
+class RedesignSettings:
+    """How a redesign is searched and verified.
+
+    Parameters
+    ----------
+    objective : str
+        Life output to maximise, d (the worst clip over FL1…FL5, FR1…FR5).
+    life_cap_days : float
+        Surrogate cap, d: longer lives (and inf) read "at least this".
+    confidence : float
+        One-sided level of the lower bound a design is judged by, –.
+    n_speeds : int
+        Speeds of the operating grid for the worst case, –.
+    n_candidates : int
+        Sobol' candidate designs (rounded up to a power of two), –.
+    adaptive_rounds, adaptive_points : int
+        Batches of contour proposals run before the choice, and their size, –.
+    margins : tuple of float
+        Life margins of the choice: per margin M, the cheapest Pareto design whose
+        lower bound reaches M × the design life (:func:`choose_designs`); as many
+        designs are recommended at most, –.
+    refine_iterations : int
+        Rounds of local search around the Pareto set, –.
+    verify_rounds : int
+        Choose → verify rounds at most (a round whose chosen designs all pass
+        ends the search), –.
+    cost : CostWeights
+        Weights of the cost proxy.
+    nu : float
+        Matérn smoothness of the GP.
+    n_restarts : int
+        GP optimiser restarts.
+    seed : int
+        Seed of the candidates, the proposals and the GP restarts.
+    """
+
+    objective: str = OBJECTIVE
+    life_cap_days: float = 36525.0
+    confidence: float = 0.95
+    n_speeds: int = 5
+    n_candidates: int = 2048
+    adaptive_rounds: int = 1
+    adaptive_points: int = 16
+    margins: tuple = (1.0, 2.0, 4.0)
+    refine_iterations: int = 6
+    verify_rounds: int = 2
+    cost: CostWeights = field(default_factory=CostWeights)
+    nu: float = 2.5
+    n_restarts: int = 4
+    seed: int = 0
+
+    def __post_init__(self):
+        for name in ("n_speeds", "n_candidates", "adaptive_points", "verify_rounds"):
+            v = getattr(self, name)
+            if (
+                isinstance(v, bool)
+                or not isinstance(v, int)
+                or v < (2 if name == "n_speeds" else 1)
+            ):
+                raise ValueError(
+                    f"RedesignSettings.{name} = {v!r} is not allowed: an integer >= 1"
+                    + (" (>= 2)" if name == "n_speeds" else "")
+                )
+        for name in ("adaptive_rounds", "refine_iterations"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+                raise ValueError(f"RedesignSettings.{name} = {v!r} is not allowed: an integer >= 0")
+        m = self.margins
+        if not (
+            isinstance(m, tuple) and m and all(isinstance(x, int | float) and x > 0 for x in m)
+        ):
+            raise ValueError(
+                f"RedesignSettings.margins = {m!r} is not allowed: a non-empty tuple of numbers > 0"
+            )
+        if not 0.5 < self.confidence < 1:
+            raise ValueError(
+                f"RedesignSettings.confidence = {self.confidence!r} is not allowed: 0.5 < c < 1"
+            )
+        if not (math.isfinite(self.life_cap_days) and self.life_cap_days > 0):
+            raise ValueError(
+                f"RedesignSettings.life_cap_days = {self.life_cap_days!r} is not allowed: > 0"
+            )
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass
+class RedesignResult:
+    """What :func:`redesign` found and wrote.
+
+    Attributes
+    ----------
+    path : Path
+        ``<study>/redesign``.
+    target_days : float
+        Design life, d.
+    designs : DataFrame
+        Every verified design (:func:`studies.redesign_tables.verified_designs`)
+        with ``recommended`` and ``rank``.
+    candidates : DataFrame
+        The last round's candidates: design variables, cost, surrogate worst case,
+        ``pareto``.
+    verification : DataFrame
+        Every full-model verification run with the choosing round's prediction.
+    rounds : list of dict
+        Per round: training size, LOO Q², chosen design ids, verdicts.
+    surrogate : GPSurrogate
+        The last fit (all data).
+    timings : dict
+        Seconds per stage.
+    full_model_runs : dict
+        Stored full-model runs: ``study``, ``adaptive``, ``verify``.
+    """
+
+    path: Path
+    target_days: float
+    designs: pd.DataFrame
+    candidates: pd.DataFrame
+    verification: pd.DataFrame
+    rounds: list
+    surrogate: object
+    timings: dict
+    full_model_runs: dict = field(default_factory=dict)
+
+    @property
+    def recommended(self) -> pd.DataFrame:
+        """The recommended designs, by rank."""
+        d = self.designs
+        return d[d["recommended"]].sort_values("rank")
+
+
+def design_life_days(scenario) -> float:
+    """Design life of a clip in days: ``fatigue.design_cycles`` / cycles per day."""
+    return scenario.fatigue.design_cycles / cycles_per_day(scenario.traffic)
+
+
+# ------------------------------------------------------------------ running
+def _points_table(
+    definition: StudyDefinition, root: Path, name: str, points: list[dict], run_kw: dict
+) -> pd.DataFrame:
+    """Run (or resume) the points study ``root/name`` with ``points``; its table and
+    the number of runs computed now (the rest were stored)."""
+    if not points:
+        return pd.DataFrame(), 0
+    study = points_study(
+        definition, name, points, description=f"redesign {name} runs of {definition.name}"
+    )
+    summary = run_study(study, root, **run_kw)
+    table, _ = load_results(root / name)
+    return table, summary.computed
+
+
+def _ok(*tables) -> pd.DataFrame:
+    frames = [t for t in tables if len(t)]
+    data = pd.concat(frames, ignore_index=True)
+    data = data[data["status"] == "ok"]
+    return data.drop_duplicates("scenario_key").reset_index(drop=True)
+
+
+def _point_key(space: DesignSpace, point: dict) -> str:
+    ops = {n: point[n] for n in space.operating_names}
+    return space.scenario({n: point[n] for n in space.design_names}, ops).key()
+
+
+def _fit(space, data, s: RedesignSettings, log, what: str):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", SurrogateQualityWarning)
+        gp = fit_life_surrogate(
+            space,
+            data,
+            objective=s.objective,
+            cap=s.life_cap_days,
+            nu=s.nu,
+            n_restarts=s.n_restarts,
+            seed=s.seed,
+        )
+    for w in caught:
+        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    log(f"  surrogate ({what}): {len(data)} runs, LOO Q2 = {gp.q2_loo_:.3f}")
+    return gp
+
+
+def _verification_points(space: DesignSpace, design: dict, worst_speed) -> list[dict]:
+    params = space.parameters
+    ops = []
+    if "speed_kmh" in params:
+        p = params["speed_kmh"]
+        speeds = {float(p.low), float(p.high)}
+        if worst_speed is not None and not pd.isna(worst_speed):
+            speeds.add(float(worst_speed))
+        ops = [{"speed_kmh": v} for v in sorted(speeds)]
+    else:
+        ops = [{}]
+    if "direction" in params:
+        ops = [{**o, "direction": lv} for o in ops for lv in params["direction"].levels]
+    return [{**design, **o} for o in ops]
+
+
+def redesign(
+    study_dir: str | Path,
+    *,
+    settings: RedesignSettings | None = None,
+    n_jobs: int = 1,
+    backend: str = "loky",
+    scheduler: str | None = None,
+    progress: bool = False,
+    log=None,
+) -> RedesignResult:
+    """Search, verify and recommend transition designs of a finished study.
+
+    Parameters
+    ----------
+    study_dir : str or Path
+        Results directory of the redesign study (``results/transition_redesign``).
+    settings : RedesignSettings, optional
+    n_jobs, backend, scheduler, progress
+        Passed to :func:`studies.run_study` for the full-model runs.
+    log : callable(str), optional
+        Progress lines (default: silent).
+
+    Returns
+    -------
+    RedesignResult
+        Also written to ``<study_dir>/redesign/`` (:func:`write_outputs`).
+
+    Raises
+    ------
+    studies.StudyError
+        The study has no design variable, or no output ``settings.objective``.
+    """
+    s = settings or RedesignSettings()
+    log = log or (lambda _msg: None)
+    study_dir = Path(study_dir)
+    timings: dict = {}
+    t0 = time.perf_counter()
+    table, definition = load_results(study_dir)
+    space = DesignSpace(definition)
+    if not space.design_names:
+        raise StudyError(definition.source, "parameters", "no design variable to search over")
+    if s.objective not in table.columns:
+        raise StudyError(
+            definition.source,
+            "study.model",
+            f"the results have no output {s.objective!r} (the redesign objective)",
+        )
+    target = design_life_days(space.base_scenario())
+    out = study_dir / REDESIGN_DIR
+    run_kw = dict(n_jobs=n_jobs, backend=backend, scheduler=scheduler, progress=progress)
+    names = definition.names
+    log(f"{definition.name}: design life {target:.1f} d; {len(table)} study runs")
+    timings["load_s"] = time.perf_counter() - t0
+
+    # 2. adaptive sampling near the design-life contour
+    t0 = time.perf_counter()
+    data = _ok(table)
+    adaptive_points: list[dict] = []
+    known = set(data["scenario_key"])
+    adaptive = pd.DataFrame()
+    rounds = []
+    for r in range(s.adaptive_rounds):
+        gp = _fit(space, data, s, log, f"adaptive round {r + 1}")
+        prop = propose(gp, s.adaptive_points, criterion="contour", target=target, seed=s.seed + r)
+        new = 0
+        for point in space.snap(prop[names]).to_dict("records"):
+            key = _point_key(space, point)
+            if key not in known:
+                known.add(key)
+                adaptive_points.append(point)
+                new += 1
+        rounds.append(
+            {
+                "stage": "adaptive",
+                "round": r + 1,
+                "training_runs": len(data),
+                "q2_loo": gp.q2_loo_,
+                "new_runs": new,
+            }
+        )
+        adaptive, computed = _points_table(definition, out, "adaptive", adaptive_points, run_kw)
+        data = _ok(table, adaptive)
+        log(
+            f"  adaptive round {r + 1}: {new} points near the design-life contour "
+            f"({computed} run by the full model now, the rest stored)"
+        )
+    timings["adaptive_s"] = time.perf_counter() - t0
+
+    # 3-5. candidates, choice, verification
+    t0 = time.perf_counter()
+    cand_base = prepare(space, space.candidates(s.n_candidates, seed=s.seed), s.cost)
+    timings["candidates_s"] = time.perf_counter() - t0
+    judged = dict(n_speeds=s.n_speeds, confidence=s.confidence)
+    t0 = time.perf_counter()
+    verify_points: list[dict] = []
+    run_meta: list[dict] = []  # per verification point: design id, the choosing round's prediction
+    chosen_rows: list[dict] = []
+    by_key: dict[str, str] = {}  # design key -> design id
+    rejected: set[str] = set()
+    verify = pd.DataFrame()
+    gp = None
+    trad = space.traditional()
+    for r in range(s.verify_rounds):
+        gp = _fit(space, data, s, log, f"verification round {r + 1}")
+        cand = judge(space, gp, cand_base, **judged)
+        cand = refine_front(space, gp, cand, s.cost, s.refine_iterations, **judged)
+        picks = choose_designs(cand, target, s.margins, exclude=rejected)
+        if r == 0 and trad is not None:
+            trad_idx = cand.index[cand["design_key"] == space.design_key(trad)]
+            picks = list(trad_idx[:1]) + [i for i in picks if i not in set(trad_idx)]
+        new_designs = []
+        for i in picks:
+            row = cand.loc[i]
+            key = row["design_key"]
+            if key in by_key:
+                continue
+            is_trad = trad is not None and key == space.design_key(trad)
+            did = "T" if is_trad else f"D{sum(v != 'T' for v in by_key.values()) + 1}"
+            by_key[key] = did
+            design = {n: row[n] for n in space.design_names}
+            pts = _verification_points(space, design, row.get("worst_speed_kmh"))
+            pred = point_predictions(gp, space, pd.DataFrame(pts), s.confidence)
+            for point, p in zip(pts, pred[_PRED].to_dict("records"), strict=True):
+                verify_points.append(point)
+                run_meta.append({"scenario_key": _point_key(space, point), "design_id": did, **p})
+            worst = {c: row[c] for c in _WORST if c in row.index}
+            chosen_rows.append(
+                {"design_id": did, "design_key": key, **design, "surrogate_round": r + 1, **worst}
+            )
+            new_designs.append(did)
+        chosen_ids = [by_key[cand.loc[i, "design_key"]] for i in picks]
+        info = {
+            "stage": "verification",
+            "round": r + 1,
+            "training_runs": len(data),
+            "q2_loo": gp.q2_loo_,
+            "chosen": chosen_ids,
+            "new_designs": new_designs,
+        }
+        rounds.append(info)
+        if not new_designs:
+            log(f"  round {r + 1}: the chosen designs {chosen_ids} are all verified already")
+            break
+        verify, computed = _points_table(definition, out, "verify", verify_points, run_kw)
+        data = _ok(table, adaptive, verify)
+        runs = _runs(verify, run_meta)
+        verdict = verified_designs(
+            space,
+            pd.DataFrame(chosen_rows),
+            runs,
+            objective=s.objective,
+            target_days=target,
+            cap_days=s.life_cap_days,
+            weights=s.cost,
+        )
+        passed = dict(zip(verdict["design_id"], verdict["meets_design_life"], strict=True))
+        rejected |= {k for k, v in by_key.items() if not passed.get(v, False)}
+        info["verdicts"] = {i: bool(passed.get(i, False)) for i in chosen_ids}
+        log(
+            f"  round {r + 1}: verified {new_designs} with the full model "
+            f"({computed} runs now, the rest stored): "
+            + ", ".join(f"{i} {'meets' if passed.get(i) else 'misses'}" for i in chosen_ids)
+        )
+        if all(passed.get(i, False) for i in chosen_ids if i != "T"):
+            break
+    timings["verification_s"] = time.perf_counter() - t0
+    runs = _runs(verify, run_meta)
+    verdict = verified_designs(
+        space,
+        pd.DataFrame(chosen_rows),
+        runs,
+        objective=s.objective,
+        target_days=target,
+        cap_days=s.life_cap_days,
+        weights=s.cost,
+    )
+    designs = recommend(verdict, len(s.margins))
+    t0 = time.perf_counter()
+    final = _fit(space, data, s, log, "all runs")
+    timings["final_fit_s"] = time.perf_counter() - t0
+    counts = {"study": len(table), "adaptive": len(adaptive), "verify": len(verify)}
+    result = RedesignResult(out, target, designs, cand, runs, rounds, final, timings, counts)
+    write_outputs(result, space, s)
+    return result
+
+
+def _runs(verify: pd.DataFrame, run_meta: list[dict]) -> pd.DataFrame:
+    """Verification runs joined with their design id and the choosing round's prediction."""
+    meta = pd.DataFrame(run_meta)
+    if not len(verify) or not len(meta):
+        return pd.DataFrame(columns=["design_id", "status"])
+    meta = meta.drop_duplicates("scenario_key")
+    return meta.merge(verify, on="scenario_key", how="left").assign(
+        status=lambda f: f["status"].fillna("missing")
+    )
+
+
+def run_redesign(
+    study: StudyDefinition | str | Path,
+    root: str | Path = "results",
+    *,
+    settings: RedesignSettings | None = None,
+    n_jobs: int = 1,
+    backend: str = "loky",
+    scheduler: str | None = None,
+    progress: bool = True,
+    log=None,
+) -> RedesignResult:
+    """Run (or resume) the redesign study itself, then :func:`redesign` on it."""
+    summary = run_study(
+        study, root, n_jobs=n_jobs, backend=backend, scheduler=scheduler, progress=progress
+    )
+    if log:
+        log(summary.line())
+    return redesign(
+        summary.path,
+        settings=settings,
+        n_jobs=n_jobs,
+        backend=backend,
+        scheduler=scheduler,
+        progress=progress,
+        log=log,
+    )
+
+
+# ------------------------------------------------------------------ outputs
+def write_outputs(result: RedesignResult, space: DesignSpace, s: RedesignSettings) -> None:
+    """Write ``designs.csv``/``.parquet`` (verified designs, recommended first),
+    ``verification.csv``/``.parquet`` (every full-model verification run, all its
+    outputs, with the choosing round's prediction beside it),
+    ``candidates.parquet`` and ``pareto.csv`` (last round), the final surrogate
+    (``surrogate.json``/``.npz``) and ``redesign.json`` (settings, target,
+    rounds, timings)."""
+    out = result.path
+    out.mkdir(parents=True, exist_ok=True)
+    d = result.designs.sort_values(
+        ["recommended", "rank", "design_id"], ascending=[False, True, True]
+    )
+    d.to_csv(out / "designs.csv", index=False)
+    d.to_parquet(out / "designs.parquet", index=False)
+    runs = result.verification
+    first = [c for c in _RUN_COLUMNS if c in runs.columns]
+    runs = runs[first + [c for c in runs.columns if c not in first and c != "traceback"]]
+    runs.to_csv(out / "verification.csv", index=False)
+    runs.to_parquet(out / "verification.parquet", index=False)
+    cand = result.candidates
+    cand.to_parquet(out / "candidates.parquet", index=False)
+    cand[cand["pareto"]].sort_values("cost_fastener_equivalents").to_csv(
+        out / "pareto.csv", index=False
+    )
+    save_surrogate(result.surrogate, out / "surrogate")
+    doc = {
+        "study": space.definition.name,
+        "objective": s.objective,
+        "design_life_days": result.target_days,
+        "design_cycles": space.base_scenario().fatigue.design_cycles,
+        "cycles_per_day": cycles_per_day(space.base_scenario().traffic),
+        "design_variables": space.design_names,
+        "operating": space.operating_names,
+        "settings": s.to_dict(),
+        "cost_columns": list(COST_COLUMNS),
+        "rounds": result.rounds,
+        "recommended": result.recommended["design_id"].tolist(),
+        "final_surrogate": {
+            "training_runs": len(result.surrogate.y_train_),
+            "q2_loo": result.surrogate.q2_loo_,
+            "coverage_loo": result.surrogate.coverage_loo_,
+        },
+        "timings_s": result.timings,
+        "full_model_runs": result.full_model_runs,
+    }
+    (out / "redesign.json").write_text(json.dumps(_jsonable(doc), indent=1) + "\n")
+
+
+_RUN_COLUMNS = [
+    "design_id",
+    "speed_kmh",
+    "direction",
+    "status",
+    OBJECTIVE,
+    "surrogate_median_days",
+    "surrogate_q05_days",
+    "surrogate_q95_days",
+    "worst_clip",
+    "error",
+    "scenario_key",
+]
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return str(obj)
+    return obj

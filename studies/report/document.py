@@ -9,6 +9,7 @@ be shown becomes a note, written in place as ``> **Cannot show** …``.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 
 __all__ = ["AxisInfo", "FigureItem", "Section", "Writer", "fmt", "FIGURE_DIR"]
@@ -104,23 +105,13 @@ class Section:
 
 
 def _categorical(labels) -> bool:
-    texts = [t.get_text() for t in labels if t.get_text()]
-    if not texts:
-        return False
-    for text in texts:
-        try:
-            float(
-                text.replace("−", "-")
-                .replace("$", "")
-                .replace("\\mathdefault{", "")
-                .replace("}", "")
-                .replace("^", "e")
-                .replace("\\times", "")
-            )
-        except ValueError:
-            continue
-        return False
-    return True
+    """True when tick labels are names (FL1, speed v, FST->MRT), not numbers: a name has a
+    letter other than the exponent's ``e`` once mathtext commands are removed."""
+    for t in labels:
+        text = re.sub(r"\\[a-zA-Z]+", "", t.get_text())
+        if re.search(r"[A-DF-Za-df-z]", text):
+            return True
+    return False
 
 
 def _axis_info(fig) -> tuple[AxisInfo, ...]:

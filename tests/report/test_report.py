@@ -266,3 +266,17 @@ def test_failing_default_pipeline_falls_back_to_the_global_model(built, tmp_path
     assert "Figs 7–10 below come from the global model alone" in notes
     assert "fig07_fastener_force_histories" in {f.name for f in section.figures}
     assert "nephogram" in notes
+
+
+def test_axis_info_tells_names_from_numbers():
+    from studies.report.document import _axis_info
+    from studies.report.figures import new_figure, png_bytes
+
+    fig = new_figure(4, 3)
+    ax1, ax2 = fig.subplots(1, 2)
+    ax1.loglog([1, 1e4], [1, 1e6])
+    ax2.bar(["FL1", "FR1"], [1, 2])
+    png_bytes(fig)
+    a, b = _axis_info(fig)
+    assert not a.xcategorical and not a.ycategorical  # 10^k tick labels are numbers
+    assert b.xcategorical and not b.ycategorical

@@ -226,6 +226,8 @@ def _points_table(
         definition, name, points, description=f"redesign {name} runs of {definition.name}"
     )
     summary = run_study(study, root, **run_kw)
+    if summary.interrupted:  # every finished run is stored: rerun to resume
+        raise KeyboardInterrupt(summary.line())
     table, _ = load_results(root / name)
     return table, summary.computed
 
@@ -490,6 +492,8 @@ def run_redesign(
     )
     if log:
         log(summary.line())
+    if summary.interrupted:  # the search needs the whole study; rerun to resume
+        raise KeyboardInterrupt(summary.line())
     return redesign(
         summary.path,
         settings=settings,

@@ -158,6 +158,12 @@ def _design(args) -> int:
     except (StudyError, ValueError, FileNotFoundError) as exc:
         print(f"vtts design: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(
+            "vtts design: interrupted; every finished run is stored, rerun to resume",
+            file=sys.stderr,
+        )
+        return 130
     print(format_designs(tables))
     print(
         f"\nfiles: {tables.path / 'designs.csv'} (and .parquet), "

@@ -511,8 +511,8 @@ def write_outputs(result: RedesignResult, space: DesignSpace, s: RedesignSetting
     ``verification.csv``/``.parquet`` (every full-model verification run, all its
     outputs, with the choosing round's prediction beside it),
     ``candidates.parquet`` and ``pareto.csv`` (last round), the final surrogate
-    (``surrogate.json``/``.npz``) and ``redesign.json`` (settings, target,
-    rounds, timings)."""
+    (``surrogate.json``/``.npz``), ``redesign.json`` (settings, target,
+    rounds, timings) and ``pareto.png``."""
     out = result.path
     out.mkdir(parents=True, exist_ok=True)
     d = result.designs.sort_values(
@@ -552,6 +552,9 @@ def write_outputs(result: RedesignResult, space: DesignSpace, s: RedesignSetting
         "full_model_runs": result.full_model_runs,
     }
     (out / "redesign.json").write_text(json.dumps(_jsonable(doc), indent=1) + "\n")
+    from studies.redesign_report import load_redesign, write_pareto_png
+
+    write_pareto_png(load_redesign(out.parent))
 
 
 _RUN_COLUMNS = [

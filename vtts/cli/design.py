@@ -128,7 +128,7 @@ def _settings(args):
 
 
 def _design(args) -> int:
-    from studies import StudyError
+    from studies import StudyBusyError, StudyError
     from studies.redesign import redesign, run_redesign
     from studies.redesign_report import load_redesign, write_pareto_png
 
@@ -155,7 +155,7 @@ def _design(args) -> int:
                     result = redesign(args.target, progress=not args.quiet, **kw)
             tables = load_redesign(result.path.parent)
         png = write_pareto_png(tables)
-    except (StudyError, ValueError, FileNotFoundError) as exc:
+    except (StudyError, StudyBusyError, ValueError, FileNotFoundError) as exc:
         print(f"vtts design: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

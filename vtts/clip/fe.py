@@ -70,6 +70,10 @@ class RadialRestraint:
 class RigidPatch:
     """Tilt-free rigid plane: ``u·n`` of ``nodes`` is ``δ_p`` plus a free tilt.
 
+    The tilt has one free slope per in-plane direction in which the patch has
+    extent (two for a patch on the underside of a bar, one for a flat end face
+    whose normal lies in the plane).
+
     Parameters
     ----------
     nodes : ndarray of int
@@ -101,13 +105,17 @@ class Solution:
     Parameters
     ----------
     u : ndarray, (3 N,)
-        Nodal displacement per metre of ``δ``, interleaved ``(ux, uy, uz)`` per node, m/m.
+        Nodal displacement for the prescribed ``δ``, interleaved ``(ux, uy, uz)``
+        per node, m (per metre of δ for the default δ = 1).
     reaction : float
-        Force conjugate to ``δ`` per metre of ``δ`` (the stiffness), N/m.
+        Force conjugate to ``δ`` divided by ``δ`` (the stiffness), N/m.
     patch_forces : list of float
-        Resultant force along ``n`` on each :class:`RigidPatch`, N/m, in input order.
+        Resultant force along ``n`` on each :class:`RigidPatch` for the prescribed
+        ``δ``, N, in input order.
     n_dofs : int
         Size of the reduced system, –.
+    bandwidth : int
+        Half-bandwidth of the reduced system in the solve order (-1: sparse LU), –.
     timings : dict
         Wall times of ``assemble``, ``reduce``, ``factor`` and ``solve``, s.
     """
@@ -116,6 +124,7 @@ class Solution:
     reaction: float
     patch_forces: list[float]
     n_dofs: int
+    bandwidth: int = -1
     timings: dict = field(default_factory=dict)
 
 
@@ -150,7 +159,7 @@ class Q2Basis:
 
         b = Basis(skfem_mesh, ElementHex2(), intorder=INTORDER)
         grad = np.stack([b.basis[a][0].grad for a in range(27)])  # (27, 3, E, Q)
-        values = np.stack([b.basis[a][0].value[0] for a in range(27)], axis=1)  # (Q, 27)
+        values = np.stack([np.asarray(b.basis[a][0])[0] for a in range(27)], axis=1)  # (Q, 27)
         return cls(
             grad=np.ascontiguousarray(grad.transpose(2, 3, 0, 1)),
             dx=np.asarray(b.dx),
@@ -240,15 +249,20 @@ def _transformation(
                 cons.setdefault(int(i), []).append((e, None))
         elif isinstance(c, RigidPatch):
             n = np.asarray(c.normal, float) / np.linalg.norm(c.normal)
-            p1, p2 = _plane_axes(n)
             Xc = points[nodes].mean(axis=0) if c.centre is None else np.asarray(c.centre, float)
             dx = points[nodes] - Xc
-            m = n_master if c.tilt else None
-            for i, a1, a2 in zip(nodes, dx @ p1, dx @ p2, strict=True):
-                cons.setdefault(int(i), []).append((n, (m, a1, a2, bool(c.prescribed))))
-            if c.tilt:
-                n_master += 2
-                master_key += 2 * [float(np.mean(node_key[nodes]))]
+            dx_plane = dx - (dx @ n)[:, None] * n
+            # tilt directions: the in-plane directions in which the patch has extent
+            # (a flat end face normal to the plane has one; a bar underside two)
+            spread = dx_plane - dx_plane.mean(axis=0)
+            _, sv, vt = np.linalg.svd(spread, full_matrices=False)
+            axes = vt[sv > 1e-6 * max(sv[0], 1e-300)] if c.tilt else vt[:0]
+            coords = dx_plane @ axes.T  # (n_nodes, n_axes)
+            cols = n_master + np.arange(len(axes))
+            for i, a in zip(nodes, coords, strict=True):
+                cons.setdefault(int(i), []).append((n, (cols, a, bool(c.prescribed))))
+            n_master += len(axes)
+            master_key += len(axes) * [float(np.mean(node_key[nodes]))]
         else:
             raise TypeError(f"unknown constraint {c!r}")
 
@@ -268,12 +282,12 @@ def _transformation(
         Q = np.linalg.qr(E.T, mode="complete")[0][:, len(E) :]  # free directions (3, 3 - m)
         dofs = 3 * i + np.arange(3)
         for e, data in cons[i]:
-            if data is not None:  # u·e = α a1 + β a2 (+ δ)
-                m, a1, a2, prescribed = data
-                if m is not None:
-                    rows += [dofs, dofs]
-                    cols += [np.full(3, m), np.full(3, m + 1)]
-                    vals += [e * a1, e * a2]
+            if data is not None:  # u·e = Σ α_k a_k (+ δ)
+                mcols, a, prescribed = data
+                for mc, ak in zip(mcols, a, strict=True):
+                    rows.append(dofs)
+                    cols.append(np.full(3, mc))
+                    vals.append(e * ak)
                 if prescribed:
                     g[dofs] += e
         for f in Q.T:
@@ -288,7 +302,9 @@ def _transformation(
     return T, g, np.concatenate(key)
 
 
-def _spd_solve(A: sp.csr_matrix, b: np.ndarray, key: np.ndarray) -> tuple[np.ndarray, float, float]:
+def _spd_solve(
+    A: sp.csr_matrix, b: np.ndarray, key: np.ndarray
+) -> tuple[np.ndarray, float, float, int]:
     """Solve ``A x = b`` (A symmetric positive definite).
 
     Columns are sorted by ``key`` (the station order of a swept bar), which makes
@@ -322,13 +338,18 @@ def _spd_solve(A: sp.csr_matrix, b: np.ndarray, key: np.ndarray) -> tuple[np.nda
         )
         t1 = time.perf_counter()
         x[rcm] = lu.solve(b[rcm])
-    return x, t1 - t0, time.perf_counter() - t1
+        bw = -1
+    return x, t1 - t0, time.perf_counter() - t1, bw
 
 
 def solve_unit(
-    K: sp.csr_matrix, points: np.ndarray, constraints: list, node_key: np.ndarray | None = None
+    K: sp.csr_matrix,
+    points: np.ndarray,
+    constraints: list,
+    node_key: np.ndarray | None = None,
+    deflection: float = 1.0,
 ) -> Solution:
-    """Solve ``K u = f`` for a unit prescribed deflection ``δ = 1`` under ``constraints``.
+    """Solve ``K u = f`` for a prescribed deflection ``δ`` (default 1 m) under ``constraints``.
 
     Parameters
     ----------
@@ -342,6 +363,9 @@ def solve_unit(
     node_key : ndarray, (N,), optional
         Band-minimising position of each node (e.g. station, then section
         index); default: node number.
+    deflection : float
+        δ of the prescribed patches, m. ``Solution.u`` and ``reaction`` are for
+        this δ (with the default 1: per metre).
     """
     if not any(isinstance(c, RigidPatch) and c.prescribed for c in constraints):
         raise ValueError("no prescribed RigidPatch: nothing drives the unit solution")
@@ -351,10 +375,10 @@ def solve_unit(
     T, g, key = _transformation(points, constraints, np.asarray(node_key, dtype=float))
     KT = K @ T
     A = (T.T @ KT).tocsr()
-    b = -(KT.T @ g)
+    b = -(KT.T @ g) * deflection
     t1 = time.perf_counter()
-    q, t_factor, t_solve = _spd_solve(A, b, key)
-    u = T @ q + g
+    q, t_factor, t_solve, bw = _spd_solve(A, b, key)
+    u = T @ q + g * deflection
     f = K @ u
     forces = []
     for c in constraints:
@@ -362,6 +386,13 @@ def solve_unit(
             nodes = np.asarray(c.nodes, dtype=int)
             n = np.asarray(c.normal, float) / np.linalg.norm(c.normal)
             forces.append(float(f.reshape(-1, 3)[nodes] @ n @ np.ones(len(nodes))))
-    reaction = float(g @ f)
+    reaction = float(g @ f) / deflection
     timings = {"reduce": t1 - t0, "factor": t_factor, "solve": t_solve}
-    return Solution(u=u, reaction=reaction, patch_forces=forces, n_dofs=A.shape[0], timings=timings)
+    return Solution(
+        u=u,
+        reaction=reaction,
+        patch_forces=forces,
+        n_dofs=A.shape[0],
+        bandwidth=bw,
+        timings=timings,
+    )

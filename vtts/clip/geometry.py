@@ -42,6 +42,7 @@ from vtts.errors import ScenarioError
 __all__ = ["ClipGeometry"]
 
 PREFIX = "clip.geometry"
+MAX_DOFS = 250_000  # largest FE model the unit solve accepts, –
 
 
 @dataclass(frozen=True)
@@ -95,24 +96,24 @@ class ClipGeometry:
     """
 
     bar_diameter: float = 0.020
-    leg_length: float = 0.0957
+    leg_length: float = 0.1025
     hole_length: float = 0.060
-    rear_arch_radius: float = 0.0279
-    rear_arch_tilt: float = math.radians(47.1)
-    heel_contact: float = 0.0043
-    front_arch_radius: float = 0.0736
-    front_arch_angle: float = math.radians(97.8)
+    rear_arch_radius: float = 0.0245
+    rear_arch_tilt: float = math.radians(48.0)
+    heel_contact: float = 0.0035
+    front_arch_radius: float = 0.064
+    front_arch_angle: float = math.radians(126.0)
     front_arch_tilt: float = 0.0
-    front_arch_run: float = 0.010
-    arm_root_radius: float = 0.0281
-    toe_shift: float = 0.0
+    front_arch_run: float = 0.0
+    arm_root_radius: float = 0.038
+    toe_shift: float = 0.0125
     toe_height: float = -0.005
-    toe_bend_radius: float = 0.020
-    toe_straight: float = 0.016
+    toe_bend_radius: float = 0.024
+    toe_straight: float = 0.020
     toe_overhang: float = 0.007
     contact_length: float = 0.006
     contact_half_angle: float = math.radians(30.0)
-    mesh_size: float = 0.005
+    mesh_size: float = 0.006
 
     # ---------------------------------------------------------------- derived
     @property
@@ -193,12 +194,6 @@ class ClipGeometry:
                 f"<= bar_diameter / 2 = {d / 2} m (mesh too coarse for the bar: "
                 "at least 8 quadratic elements round the circumference)",
             )
-        if self.mesh_size < d / 16:
-            raise ScenarioError(
-                f"{prefix}.mesh_size",
-                self.mesh_size,
-                f">= bar_diameter / 16 = {d / 16} m (finer meshes exceed ~200k DOFs)",
-            )
         if not 0 <= self.rear_arch_tilt < math.pi / 2:
             raise ScenarioError(
                 f"{prefix}.rear_arch_tilt", self.rear_arch_tilt, "0 <= tilt < π/2 rad"
@@ -249,7 +244,24 @@ class ClipGeometry:
             raise ScenarioError(
                 prefix, "the dimensions", f"a buildable centreline ({exc})"
             ) from None
+        n = self.estimated_dofs()
+        if n > MAX_DOFS:
+            raise ScenarioError(
+                f"{prefix}.mesh_size",
+                self.mesh_size,
+                f"a coarser mesh: this one needs ~{n:,} DOFs, more than the {MAX_DOFS:,} "
+                "a direct solve handles on this machine",
+            )
         return self
+
+    def estimated_dofs(self) -> int:
+        """Number of FE unknowns of this geometry's mesh (before constraints), –."""
+        from vtts.clip.mesh import section_counts
+
+        n_core, n_ring = section_counts(self.bar_diameter, self.mesh_size)
+        per_station = (2 * n_core + 1) ** 2 + 16 * n_core * n_ring
+        stations = 2 * math.ceil(self.developed_length / self.mesh_size) + 1
+        return 3 * per_station * stations
 
     # ------------------------------------------------------------ centreline
     def vertices(self) -> tuple[np.ndarray, list[float]]:

@@ -1,11 +1,18 @@
 """The hot spot of the unit field and its location in words.
 
 The stress history of a clip is a scalar times the unit field,
-``σ(x, t) = σ_unit(x) δtoe(t)``, so the node of largest von Mises stress over
-any history with ``δtoe ≥ 0`` is the node of largest ``vm_unit``: one hot spot
-for every clip and every instant. Only surface nodes away from the constraints
-are searched (:attr:`UnitSolution.searchable`): stresses at a constrained node
-are an artefact of the idealised support, not a result.
+``σ(x, t) = σ_unit(x) δtoe(t)``, so the point of largest von Mises stress over
+any history with ``δtoe ≥ 0`` is the point of largest ``vm_unit``: one hot spot
+for every clip and every instant. Only the bar surface away from the
+constraints is searched (:attr:`UnitSolution.searchable`): stresses at a
+constrained node are an artefact of the idealised support, not a result.
+
+The search runs over the nodes *and* between them: on every Q2 face of the
+round surface the nodal stress tensor is interpolated with the face's
+biquadratic shape functions on a ``SUBSAMPLE × SUBSAMPLE`` grid. The peak of a
+bending stress sits anywhere round the bar, and a node-only maximum would
+under-read it by up to ``1 - cos(half the node spacing)`` (≈ 2 % with 16 nodes
+round the bar).
 """
 
 from __future__ import annotations
@@ -19,9 +26,10 @@ from vtts.clip.centreline import Centreline
 from vtts.clip.stress import principal
 from vtts.clip.unit import UnitSolution
 
-__all__ = ["HotSpot", "find_hot_spot", "describe"]
+__all__ = ["HotSpot", "find_hot_spot", "describe", "surface_samples"]
 
 SIDE_COSINE = math.cos(math.radians(60))  # within 60° of a direction counts as that side
+SUBSAMPLE = 9  # points per direction on each surface face (includes its 3 nodes)
 
 
 @dataclass(frozen=True)
@@ -31,7 +39,7 @@ class HotSpot:
     Parameters
     ----------
     node : int
-        Node index in the unit solution, –.
+        Nearest node of the unit solution, –.
     point : ndarray, (3,)
         Coordinates, m.
     von_mises_unit : float
@@ -88,19 +96,56 @@ def describe(centreline: Centreline, point: np.ndarray, s: float) -> tuple[str, 
     return piece.name, piece.part, side
 
 
+def _lagrange2(u: np.ndarray) -> np.ndarray:
+    """1D quadratic Lagrange basis on nodes (0, 1/2, 1) at ``u`` (n,) → (n, 3)."""
+    return np.stack([2 * (u - 0.5) * (u - 1), -4 * u * (u - 1), 2 * u * (u - 0.5)], axis=1)
+
+
+def surface_samples(unit: UnitSolution, field: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Interpolate nodal ``field`` (N, c) and the coordinates on the searchable faces.
+
+    Returns
+    -------
+    points : ndarray, (F, S, S, 3)
+        Sample points, m.
+    values : ndarray, (F, S, S, c)
+        Interpolated field.
+    """
+    patches = unit.surface_patches
+    patches = patches[unit.searchable[patches].all(axis=(1, 2))]
+    if len(patches) == 0:
+        raise ValueError("no surface face lies clear of the constraints: mesh or patches too large")
+    Lg = _lagrange2(np.linspace(0.0, 1.0, SUBSAMPLE))  # (S, 3)
+    pts = np.einsum("ia,jb,fabk->fijk", Lg, Lg, unit.points[patches])
+    vals = np.einsum("ia,jb,fabk->fijk", Lg, Lg, field[patches])
+    return pts, vals
+
+
 def find_hot_spot(unit: UnitSolution) -> HotSpot:
-    """Node of largest unit von Mises stress among :attr:`UnitSolution.searchable` nodes."""
-    if not unit.searchable.any():
-        raise ValueError("no surface node lies clear of the constraints: mesh or patches too large")
-    vm = np.where(unit.searchable, unit.von_mises, -np.inf)
-    i = int(np.argmax(vm))
+    """Point of largest unit von Mises stress on the searchable bar surface.
+
+    Raises
+    ------
+    ValueError
+        If no surface face lies clear of the constraints.
+    """
+    from vtts.clip.stress import von_mises
+
+    pts, sig = surface_samples(unit, unit.stress)
+    vm = von_mises(sig)
+    f = np.unravel_index(int(np.argmax(vm)), vm.shape)
+    point = pts[f]
+    tensor = sig[f]
+    node_vm = np.where(unit.searchable, unit.von_mises, -np.inf)
+    near = np.linalg.norm(unit.points - point, axis=1)
+    node = int(np.argmin(np.where(np.isfinite(node_vm), near, np.inf)))
     cl = unit.clip_geometry.centreline()
-    piece, part, side = describe(cl, unit.points[i], float(unit.s[i]))
+    piece, part, side = describe(cl, point, float(unit.s[node]))
     return HotSpot(
-        node=i,
-        point=unit.points[i].copy(),
-        von_mises_unit=float(unit.von_mises[i]),
-        principal_unit=principal(unit.stress[i]),
+        node=node,
+        point=point.copy(),
+        von_mises_unit=float(vm[f]),
+        principal_unit=principal(tensor),
         piece=piece,
         part=part,
         side=side,

@@ -79,15 +79,16 @@ class ClipMesh:
 
 
 def section_counts(bar_diameter: float, mesh_size: float) -> tuple[int, int]:
-    """Cells per core side and ring layers for a target element size.
+    """Cells per core side and ring layers for a target element size (m).
 
-    ``4 n_core`` cells around the circumference of length ``π d`` and ring
-    layers about half the element size thick (the ring carries the bending
-    gradient), at least 2 and 1.
+    ``4 n_core`` cells around the circumference ``π d`` (at least 8) and ring
+    layers of about the element size (the ring, ≈ 0.4 r thick, is one layer
+    down to h ≈ 2.6 mm for a 20 mm bar: quadratic elements resolve the linear
+    bending gradient across it exactly).
     """
     n_core = max(2, round(math.pi * bar_diameter / (4 * mesh_size)))
-    ring = 0.45 * bar_diameter / 2
-    n_ring = max(1, round(ring / (0.5 * mesh_size)))
+    ring = 0.39 * bar_diameter / 2
+    n_ring = max(1, round(ring / mesh_size))
     return n_core, n_ring
 
 

@@ -15,6 +15,21 @@ from vtts.clip.fe import Q2Basis, lame
 __all__ = ["nodal_stress", "von_mises", "principal"]
 
 
+def gauss_stress(
+    basis: Q2Basis, u: np.ndarray, youngs_modulus: float, poisson_ratio: float
+) -> np.ndarray:
+    """Voigt stress (E, Q, 6) at every Gauss point of ``u`` (3N,), Pa."""
+    lam, mu = lame(youngs_modulus, poisson_ratio)
+    ue = u.reshape(-1, 3)[basis.element_nodes]  # (E, 27, 3)
+    H = np.einsum("eai,eqak->eqik", ue, basis.grad)  # ∂u_i/∂x_k at Gauss points
+    eps = 0.5 * (H + H.swapaxes(2, 3))
+    tr = np.trace(eps, axis1=2, axis2=3)
+    sig = 2 * mu * eps + lam * tr[..., None, None] * np.eye(3)
+    return np.stack(
+        [sig[..., i, j] for i, j in ((0, 0), (1, 1), (2, 2), (1, 2), (0, 2), (0, 1))], axis=-1
+    )
+
+
 def nodal_stress(
     basis: Q2Basis, u: np.ndarray, youngs_modulus: float, poisson_ratio: float
 ) -> np.ndarray:
@@ -34,23 +49,7 @@ def nodal_stress(
     ndarray, (N, 6)
         Voigt stress at every node, Pa.
     """
-    lam, mu = lame(youngs_modulus, poisson_ratio)
-    ue = u.reshape(-1, 3)[basis.element_nodes]  # (E, 27, 3)
-    H = np.einsum("eai,eqak->eqik", ue, basis.grad)  # ∂u_i/∂x_k at Gauss points
-    eps = 0.5 * (H + H.swapaxes(2, 3))
-    tr = np.trace(eps, axis1=2, axis2=3)
-    sig = 2 * mu * eps + lam * tr[..., None, None] * np.eye(3)
-    voigt = np.stack(
-        [
-            sig[..., 0, 0],
-            sig[..., 1, 1],
-            sig[..., 2, 2],
-            sig[..., 1, 2],
-            sig[..., 0, 2],
-            sig[..., 0, 1],
-        ],
-        axis=-1,
-    )  # (E, Q, 6)
+    voigt = gauss_stress(basis, u, youngs_modulus, poisson_ratio)  # (E, Q, 6)
     # Gauss values -> element nodal values: solve values @ c = voigt (27 x 27 per component)
     ext = np.linalg.solve(basis.values, np.eye(basis.values.shape[0]))  # (27, Q)
     at_nodes = np.einsum("aq,eqc->eac", ext, voigt)  # (E, 27, 6)

@@ -31,10 +31,18 @@ from vtts.clip.mesh import axial_stations, section_counts, sweep
 from vtts.clip.stress import nodal_stress, von_mises
 from vtts.clip.supports import clip_supports, contact_stations
 
-__all__ = ["UnitSolution", "unit_solution", "solve_clip", "cache_dir", "cache_key", "MODEL_VERSION"]
+__all__ = [
+    "UnitSolution",
+    "unit_solution",
+    "solve_clip",
+    "cache_dir",
+    "cache_key",
+    "searchable_intervals",
+    "MODEL_VERSION",
+]
 
-MODEL_VERSION = 1  # bump when the FE model changes: old cache entries are then ignored
-HOT_SPOT_CLEARANCE = 0.75  # hot-spot search: surface nodes > this × d from any constraint
+MODEL_VERSION = 2  # bump when the FE model changes: old cache entries are then ignored
+HOT_SPOT_CLEARANCE = 0.75  # hot-spot search: > this × d (along the bar) from every constraint
 
 
 @dataclass(frozen=True)
@@ -60,14 +68,18 @@ class UnitSolution:
     on_surface : ndarray of bool, (N,)
         Nodes on the round bar surface.
     searchable : ndarray of bool, (N,)
-        Surface nodes farther than ``HOT_SPOT_CLEARANCE · d`` from every
-        constrained node (stresses at constraints are not physical).
+        Surface nodes farther than ``HOT_SPOT_CLEARANCE · d`` along the bar from
+        every constraint (:func:`searchable_intervals`; stresses at the
+        idealised supports are not physical).
     constrained : ndarray of bool, (N,)
         Nodes of Areas 1–3 and the leg end face.
     hexahedra : ndarray of int, (M, 8)
         Linear sub-cells (8 per Q2 element, VTK order) for export, –.
     surface_quads : ndarray of int, (F, 4)
         Quadrilaterals of the round surface for plots, –.
+    surface_patches : ndarray of int, (P, 3, 3)
+        The 3×3 nodes (along the bar, round it) of each Q2 element face on the
+        round surface, for interpolation between nodes, –.
     n_dofs : int
         Size of the reduced FE system, –.
     timings : dict
@@ -90,6 +102,7 @@ class UnitSolution:
     constrained: np.ndarray
     hexahedra: np.ndarray
     surface_quads: np.ndarray
+    surface_patches: np.ndarray
     n_dofs: int
     timings: dict = field(default_factory=dict)
     key: str = ""
@@ -127,6 +140,7 @@ class UnitSolution:
                 "constrained",
                 "hexahedra",
                 "surface_quads",
+                "surface_patches",
             )
         }
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
@@ -178,13 +192,9 @@ def solve_clip(geometry: ClipGeometry, youngs_modulus: float, poisson_ratio: flo
     cl = geometry.centreline()
     st = contact_stations(geometry)
     half = geometry.contact_length / 2
-    breaks = [
-        st["hole_end"],
-        st["heel"] - half,
-        st["heel"] + half,
-        st["toe"] - half,
-        st["toe"] + half,
-    ]
+    clear = searchable_intervals(geometry)
+    breaks = [st["hole_end"], st["heel"] - half, st["heel"] + half, st["toe"] - half]
+    breaks += [st["toe"] + half] + [b for iv in clear for b in iv]
     stations = axial_stations(cl, geometry.mesh_size, breaks)
     mesh = sweep(
         cl,
@@ -204,11 +214,11 @@ def solve_clip(geometry: ClipGeometry, youngs_modulus: float, poisson_ratio: flo
 
     constrained = np.zeros(mesh.n_nodes, dtype=bool)
     constrained[supports.all_nodes] = True
-    from scipy.spatial import cKDTree
-
-    dist, _ = cKDTree(mesh.points[constrained]).query(mesh.points)
-    searchable = mesh.on_surface & (dist > HOT_SPOT_CLEARANCE * geometry.bar_diameter)
+    inside = [(mesh.s >= a - 1e-12) & (mesh.s <= b + 1e-12) for a, b in clear]
+    searchable = mesh.on_surface & np.any(inside, axis=0) & ~constrained
     hexa, quads = _export_cells(mesh)
+    faces = mesh.lattice[:, :, 2, :]  # outer face of ring cells (first section index radial)
+    patches = faces[mesh.on_surface[faces].all(axis=(1, 2))]
     timings = {
         "mesh": t["mesh"] - t["start"],
         "assemble": t["assemble"] - t["mesh"],
@@ -231,11 +241,29 @@ def solve_clip(geometry: ClipGeometry, youngs_modulus: float, poisson_ratio: flo
         constrained=constrained,
         hexahedra=hexa,
         surface_quads=quads,
+        surface_patches=patches,
         n_dofs=sol.n_dofs,
         timings=timings,
         key=cache_key(geometry, youngs_modulus, poisson_ratio),
         geometry=asdict(geometry),
     )
+
+
+def searchable_intervals(geometry: ClipGeometry) -> list[tuple[float, float]]:
+    """Arc-length intervals (m) of the bar searched for the hot spot.
+
+    Everything farther than ``HOT_SPOT_CLEARANCE · d`` along the bar from the
+    shoulder eye (Area 1), the heel patch and the toe patch. The interval ends are
+    mesh stations, so the searched region is the same for every mesh size.
+    """
+    st = contact_stations(geometry)
+    c = HOT_SPOT_CLEARANCE * geometry.bar_diameter
+    half = geometry.contact_length / 2
+    cuts = [
+        (st["hole_end"] + c, st["heel"] - half - c),
+        (st["heel"] + half + c, st["toe"] - half - c),
+    ]
+    return [(a, b) for a, b in cuts if b > a]
 
 
 def _export_cells(mesh) -> tuple[np.ndarray, np.ndarray]:

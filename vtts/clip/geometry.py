@@ -31,6 +31,7 @@ toe load at ≈ 10 mm toe deflection, k_toe ≈ 1 kN/mm, installed hot-spot stre
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import asdict, dataclass
 
@@ -165,7 +166,14 @@ class ClipGeometry:
 
     # ------------------------------------------------------------ validation
     def validate(self, prefix: str = PREFIX) -> ClipGeometry:
-        """Check the dimensions; raise :class:`ScenarioError` naming the first bad field."""
+        """Check the dimensions; raise :class:`ScenarioError` naming the first bad field.
+
+        The checks build the centreline; a geometry that passed is remembered.
+        """
+        _validate_cached(self, prefix)
+        return self
+
+    def _validate(self, prefix: str) -> None:
         for name, value in asdict(self).items():
             if not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise ScenarioError(f"{prefix}.{name}", value, "a finite number")
@@ -244,6 +252,13 @@ class ClipGeometry:
             raise ScenarioError(
                 prefix, "the dimensions", f"a buildable centreline ({exc})"
             ) from None
+        gap = self.self_clearance()
+        if gap < 0:
+            raise ScenarioError(
+                prefix,
+                "the dimensions",
+                f"a bar that does not run through itself (surfaces overlap by {-gap * 1e3:.1f} mm)",
+            )
         n = self.estimated_dofs()
         if n > MAX_DOFS:
             raise ScenarioError(
@@ -252,7 +267,18 @@ class ClipGeometry:
                 f"a coarser mesh: this one needs ~{n:,} DOFs, more than the {MAX_DOFS:,} "
                 "a direct solve handles on this machine",
             )
-        return self
+
+    def self_clearance(self, samples: int = 500) -> float:
+        """Smallest gap between bar surfaces of parts more than 3 d apart along the bar, m.
+
+        Negative when the bar would run through itself.
+        """
+        cl = self.centreline()
+        s = np.linspace(0.0, cl.length, samples)
+        C = cl.evaluate(s)[0]
+        dist = np.linalg.norm(C[:, None, :] - C[None, :, :], axis=2)
+        far = np.abs(s[:, None] - s[None, :]) > 3 * self.bar_diameter
+        return float(dist[far].min() - self.bar_diameter) if far.any() else math.inf
 
     def estimated_dofs(self) -> int:
         """Number of FE unknowns of this geometry's mesh (before constraints), –."""
@@ -336,3 +362,8 @@ class ClipGeometry:
     def developed_length(self) -> float:
         """Length of the bar's centreline, m."""
         return self.centreline().length
+
+
+@functools.lru_cache(maxsize=64)
+def _validate_cached(geometry: ClipGeometry, prefix: str) -> None:
+    geometry._validate(prefix)  # raises: failures are not cached

@@ -131,6 +131,11 @@ def find_hot_spot(unit: UnitSolution) -> HotSpot:
     """
     from vtts.clip.stress import von_mises
 
+    if unit.hot_spot:  # computed when the unit solution was made (and cached with it)
+        h = dict(unit.hot_spot)
+        h["point"] = np.asarray(h["point"], dtype=float)
+        h["principal_unit"] = np.asarray(h["principal_unit"], dtype=float)
+        return HotSpot(**h)
     pts, sig = surface_samples(unit, unit.stress)
     vm = von_mises(sig)
     f = np.unravel_index(int(np.argmax(vm)), vm.shape)

@@ -41,7 +41,7 @@ __all__ = [
     "MODEL_VERSION",
 ]
 
-MODEL_VERSION = 2  # bump when the FE model changes: old cache entries are then ignored
+MODEL_VERSION = 3  # bump when the FE model changes: old cache entries are then ignored
 HOT_SPOT_CLEARANCE = 0.75  # hot-spot search: > this × d (along the bar) from every constraint
 
 
@@ -88,6 +88,9 @@ class UnitSolution:
         Cache key of geometry, mesh and material.
     geometry : dict
         The :class:`ClipGeometry` fields, SI.
+    hot_spot : dict
+        The :func:`vtts.clip.hotspot.find_hot_spot` result, stored so a cached
+        model needs no search (SI; empty until computed).
     """
 
     toe_stiffness: float
@@ -107,6 +110,7 @@ class UnitSolution:
     timings: dict = field(default_factory=dict)
     key: str = ""
     geometry: dict = field(default_factory=dict)
+    hot_spot: dict = field(default_factory=dict)
 
     @property
     def clip_geometry(self) -> ClipGeometry:
@@ -125,6 +129,7 @@ class UnitSolution:
             "timings": self.timings,
             "key": self.key,
             "geometry": self.geometry,
+            "hot_spot": self.hot_spot,
             "model_version": MODEL_VERSION,
         }
         arrays = {
@@ -226,9 +231,11 @@ def solve_clip(geometry: ClipGeometry, youngs_modulus: float, poisson_ratio: flo
         "stress": t["stress"] - t["solve"],
         **{f"solve.{k}": v for k, v in sol.timings.items()},
     }
-    from dataclasses import asdict
+    from dataclasses import asdict, replace
 
-    return UnitSolution(
+    from vtts.clip.hotspot import find_hot_spot
+
+    sol = UnitSolution(
         toe_stiffness=sol.reaction,
         heel_force=sol.patch_forces[0],
         points=mesh.points,
@@ -247,6 +254,9 @@ def solve_clip(geometry: ClipGeometry, youngs_modulus: float, poisson_ratio: flo
         key=cache_key(geometry, youngs_modulus, poisson_ratio),
         geometry=asdict(geometry),
     )
+    hs = find_hot_spot(sol)
+    info = {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in asdict(hs).items()}
+    return replace(sol, hot_spot=info)
 
 
 def searchable_intervals(geometry: ClipGeometry) -> list[tuple[float, float]]:

@@ -58,7 +58,12 @@ def test_eclip_hot_spot_converges_coarse_to_default(coarse_unit, default_unit):
 
 @pytest.mark.slow
 def test_eclip_hot_spot_mesh_convergence_three_levels(coarse_unit, default_unit, clip_cache):
-    """Three levels (10 mm / default / 4 mm): the default is within 2 % of the finest."""
+    """Three levels (10 mm / default / 4 mm): the default is within 2 % of the finest.
+
+    Measured (vtts/clip/README.md): hot spot 108.53 / 108.30 / 108.00 MPa per mm of
+    toe deflection (17 328 / 45 058 / 97 552 DOFs): default +0.28 % from the finest;
+    k_toe 0.9990 / 0.9993 / 0.9996 kN/mm.
+    """
     fine = unit_solution(dataclasses.replace(ClipGeometry(), mesh_size=FINE),
                          MAT.youngs_modulus, MAT.poisson_ratio, clip_cache)  # fmt: skip
     hs = [find_hot_spot(u).von_mises_unit for u in (coarse_unit, default_unit, fine)]

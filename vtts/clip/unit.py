@@ -152,9 +152,7 @@ class UnitSolution:
         try:
             with os.fdopen(fd, "wb") as f:
                 np.savez(f, meta=np.array(json.dumps(meta)), **arrays)
-            umask = os.umask(0)
-            os.umask(umask)
-            os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a cache may be shared
+            os.chmod(tmp, 0o644)  # mkstemp makes 0600; a cache may be shared
             os.replace(tmp, path)
         except BaseException:
             if os.path.exists(tmp):

@@ -18,7 +18,8 @@ variables × speed × direction, run by :func:`studies.run_study`):
    from :mod:`studies.redesign_cost`; Pareto set of (cost, bound).
 4. **Choice.** The Pareto set is refined by a local search on the surrogate;
    per margin M (1, 2, 4), the cheapest Pareto design whose bound reaches M ×
-   the design life (:mod:`studies.redesign_search`).
+   the design life, and the longest-lived Pareto design
+   (:mod:`studies.redesign_search`).
 5. **Re-verification.** Each chosen design, and the traditional transition, run
    by the full model at both ends of the speed range and the surrogate's worst
    speed, in both directions (``<study>/redesign/verify``, a ``points`` study).
@@ -96,8 +97,8 @@ class RedesignSettings:
         Batches of contour proposals run before the choice, and their size, –.
     margins : tuple of float
         Life margins of the choice: per margin M, the cheapest Pareto design whose
-        lower bound reaches M × the design life (:func:`choose_designs`); as many
-        designs are recommended at most, –.
+        lower bound reaches M × the design life, and the longest-lived Pareto
+        design (:func:`choose_designs`); as many designs are recommended at most, –.
     refine_iterations : int
         Rounds of local search around the Pareto set, –.
     verify_rounds : int
@@ -454,7 +455,7 @@ def redesign(
         cap_days=s.life_cap_days,
         weights=s.cost,
     )
-    designs = recommend(verdict, len(s.margins))
+    designs = recommend(verdict, len(s.margins) + 1)
     t0 = time.perf_counter()
     final = _fit(space, data, s, log, "all runs")
     timings["final_fit_s"] = time.perf_counter() - t0

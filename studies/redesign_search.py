@@ -14,8 +14,8 @@ operating point by the lower one-sided bound (:func:`worst_case`).
 Choice (:func:`choose_designs`): for each *margin* M (default 1, 2, 4), the
 cheapest Pareto design whose lower bound reaches M × the design life — the
 least construction that gives the clips their design life with 95 %
-confidence, then with two and four times that life — a spread along the front,
-not near-copies of one design.
+confidence, then with two and four times that life — and the longest-lived
+Pareto design: a spread along the front, not near-copies of one design.
 """
 
 from __future__ import annotations
@@ -142,20 +142,21 @@ def refine_front(
 def choose_designs(
     candidates: pd.DataFrame, target_days: float, margins=(1.0, 2.0, 4.0), exclude=()
 ) -> list:
-    """Indices of the designs to verify: per margin M, the cheapest Pareto design
-    whose lower bound reaches M × ``target_days`` (each design once); when a
-    margin is out of reach, the longest-lived Pareto designs not yet chosen fill
-    in. Designs whose ``design_key`` is in ``exclude`` (rejected by the full
-    model) are left out before the Pareto set is built.
+    """Indices of the designs to verify, cheapest first: per margin M, the cheapest
+    Pareto design whose lower bound reaches M × ``target_days``, and the
+    longest-lived Pareto design (the cheapest way to the most life the space
+    offers; the only one when no margin is reached). A design serving several
+    margins is chosen once. Designs whose ``design_key`` is in ``exclude``
+    (rejected by the full model) are left out before the Pareto set is built.
     """
     pool = candidates[~candidates["design_key"].isin(set(exclude))]
     front = pool[pareto_mask(pool["cost_fastener_equivalents"], pool["z_lower"])]
-    front = front.sort_values("cost_fastener_equivalents")
+    front = front.sort_values("cost_fastener_equivalents")  # lives increase along it
     picked: list = []
     for m in margins:
-        meets = front[(front["life_lower_days"] >= m * target_days) & ~front.index.isin(picked)]
-        if len(meets):
+        meets = front[front["life_lower_days"] >= m * target_days]
+        if len(meets) and meets.index[0] not in picked:
             picked.append(meets.index[0])
-    rest = front.drop(index=picked).sort_values("z_lower", ascending=False)
-    picked += list(rest.index[: len(margins) - len(picked)])
+    if len(front) and front.index[-1] not in picked:
+        picked.append(front.index[-1])
     return picked

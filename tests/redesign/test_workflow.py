@@ -127,11 +127,14 @@ def _cand(cost, lower, keys=None):
 
 def test_choice_is_the_cheapest_pareto_design_per_margin():
     c = _cand([0, 10, 20, 30, 40, 50], [5.0, 90.0, 120.0, 110.0, 450.0, 900.0])  # 30 dominated
+    # margins 1, 2, 4 x 100 d: 120 d, 450 d (serves 2 and 4), and the longest-lived
     assert choose_designs(c, 100.0, (1, 2, 4)) == [2, 4, 5]
     # k2 rejected by the full model: k3 is no longer dominated and is the cheapest
-    assert choose_designs(c, 100.0, (1,), exclude={"k2"}) == [3]
-    # out of reach: the longest-lived Pareto designs fill in
-    assert choose_designs(c, 1000.0, (1, 2)) == [5, 4]
+    assert choose_designs(c, 100.0, (1,), exclude={"k2"}) == [3, 5]
+    # every margin out of reach: the longest-lived design only
+    assert choose_designs(c, 1000.0, (1, 2)) == [5]
+    # the traditional design (cost 0) already meets every margin
+    assert choose_designs(c, 1.0, (1, 2, 4)) == [0, 5]
 
 
 def test_designs_missing_the_design_life_by_the_full_model_are_never_recommended():

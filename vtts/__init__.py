@@ -42,13 +42,20 @@ __all__ = [
 from vtts import fatigue, irregularity  # noqa: E402
 from vtts.global_model import run_global  # noqa: E402
 from vtts.irregularity import cosine_dip, settlement_step  # noqa: E402
+from vtts.local import LocalResult, run_local, with_fe_toe_stiffness  # noqa: E402
+from vtts.pipeline import PipelineResult, run_pipeline  # noqa: E402
 from vtts.result import GlobalResult  # noqa: E402
 
 __all__ += [
     "GlobalResult",
+    "LocalResult",
+    "PipelineResult",
     "cosine_dip",
     "fatigue",
     "irregularity",
     "run_global",
+    "run_local",
+    "run_pipeline",
     "settlement_step",
+    "with_fe_toe_stiffness",
 ]

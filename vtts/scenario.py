@@ -759,6 +759,7 @@ class Scenario:
 
     def _validate_clip_fatigue(self) -> None:
         c = self.clip
+        c.geometry.validate("clip.geometry")
         if c.clamping_force <= 0:
             raise ScenarioError("clip.clamping_force", c.clamping_force, "> 0 N")
         if c.toe_stiffness <= 0:

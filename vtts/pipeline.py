@@ -1,0 +1,119 @@
+"""``run_pipeline``: global model → local clip model → fatigue, for one scenario.
+
+The paper evaluates the clip at FR1; the governing clip may sit elsewhere (near the
+line the slab-side seat is pulled apart, which loads the toe), so every recorded
+clip gets a stress history and a life, and the summary reports the worst one
+beside FR1.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import pandas as pd
+
+from vtts.fatigue import PSNCurve, goodman_amplitude, paper_rule_life, rainflow_life
+from vtts.global_model import run_global
+from vtts.local import LocalResult, run_local
+from vtts.result import GlobalResult
+from vtts.scenario import Scenario
+
+__all__ = ["PipelineResult", "run_pipeline", "clip_lives"]
+
+NEAR_LINE = tuple(f"F{s}{i}" for s in "LR" for i in range(1, 6))
+
+
+def clip_lives(scenario: Scenario, stress: pd.DataFrame) -> pd.DataFrame:
+    """Fatigue of every clip from its hot-spot stress history (Pa), one row per label.
+
+    Columns: ``max_stress_mpa``, ``min_stress_mpa``, ``goodman_amplitude_mpa``,
+    ``life_cycles``, ``life_days_paper_rule`` (one (Smax, Smin) cycle per wheelset
+    pass), ``damage_per_vehicle`` and ``life_days_rainflow`` (rainflow + Goodman +
+    Miner over the whole pass).
+    """
+    curve = PSNCurve.from_fatigue(scenario.fatigue)
+    Sb = scenario.material.ultimate_strength
+    rows = {}
+    for label in stress.columns:
+        h = stress[label].to_numpy()
+        smax, smin = float(h.max()), float(h.min())
+        paper = paper_rule_life(smax, smin, Sb, curve, scenario.traffic)
+        rf = rainflow_life(h, Sb, curve, scenario.traffic)
+        rows[label] = {
+            "max_stress_mpa": smax / 1e6,
+            "min_stress_mpa": smin / 1e6,
+            "goodman_amplitude_mpa": goodman_amplitude(smax, smin, Sb) / 1e6,
+            "life_cycles": paper.cycles,
+            "life_days_paper_rule": paper.days,
+            "damage_per_vehicle": rf.damage_per_vehicle,
+            "life_days_rainflow": rf.days,
+        }
+    return pd.DataFrame.from_dict(rows, orient="index").rename_axis("fastener")
+
+
+@dataclass(frozen=True)
+class PipelineResult:
+    """Global, local and fatigue results of one scenario.
+
+    Attributes
+    ----------
+    scenario : Scenario
+    global_result : GlobalResult
+    local : LocalResult
+    lives : DataFrame
+        :func:`clip_lives` of every recorded clip.
+    timings : dict
+        Wall time of each stage, s.
+    """
+
+    scenario: Scenario
+    global_result: GlobalResult
+    local: LocalResult
+    lives: pd.DataFrame
+    timings: dict = field(default_factory=dict)
+
+    @property
+    def worst_clip(self) -> str:
+        """Label of the clip with the shortest rainflow life (ties: the highest stress)."""
+        lv = self.lives.sort_values(["life_days_rainflow", "max_stress_mpa"],
+                                    ascending=[True, False])  # fmt: skip
+        return str(lv.index[0])
+
+    def summary(self) -> dict:
+        """The global summary plus the worst clip's and FR1's fatigue (``_FR1`` suffix)."""
+        out = self.global_result.summary()
+        worst = self.worst_clip
+        out["worst_clip"] = worst
+        for key, value in self.lives.loc[worst].items():
+            out[key] = float(value)
+        out["hot_spot"] = self.local.hot_spot_description
+        if "FR1" in self.lives.index:
+            for key, value in self.lives.loc["FR1"].items():
+                out[f"{key}_FR1"] = float(value)
+        near = [lab for lab in NEAR_LINE if lab in self.lives.index]
+        out["min_life_days_rainflow_near_line"] = float(
+            self.lives.loc[near, "life_days_rainflow"].min()
+        )
+        for label, value in self.lives["life_days_rainflow"].items():
+            out[f"life_days_rainflow_{label}"] = float(value)
+        out["toe_stiffness_fe_kn_per_mm"] = self.local.toe_stiffness / 1e6
+        return out
+
+
+def run_pipeline(scenario: Scenario) -> PipelineResult:
+    """Global model → local clip model (every recorded clip) → fatigue."""
+    t0 = time.perf_counter()
+    g = run_global(scenario)
+    t1 = time.perf_counter()
+    loc = run_local(scenario, g)
+    t2 = time.perf_counter()
+    lives = clip_lives(scenario, loc.stress_history)
+    t3 = time.perf_counter()
+    return PipelineResult(
+        scenario=scenario,
+        global_result=g,
+        local=loc,
+        lives=lives,
+        timings={"global_s": t1 - t0, "local_s": t2 - t1, "fatigue_s": t3 - t2},
+    )

@@ -1,0 +1,47 @@
+"""``vtts simulate``: files a user gets from one scenario."""
+
+import json
+
+import pytest
+
+from vtts.cli.main import main
+from vtts.cli.simulate import parse_assignments
+from vtts.result import GlobalResult
+
+
+def test_simulate_writes_results_summary_and_paper_figures(tmp_path, capsys):
+    out = tmp_path / "case"
+    rc = main(["simulate", "--set", "speed_kmh=100", "--set", "direction=MRT->FST",
+               "--local", "--out", str(out)])  # fmt: skip
+    assert rc == 0
+    for tag in ("MRT_to_FST", "FST_to_MRT"):
+        summary = json.loads((out / tag / "summary.json").read_text())
+        assert summary["speed_kmh"] == 100.0
+        assert summary["worst_clip"] and summary["life_days_rainflow"] > 0
+        r = GlobalResult.load(out / tag / "global.npz")
+        assert r.scenario.direction == tag.replace("_to_", "->")
+        assert any((out / tag / "local").glob("*.vtu"))
+        assert any((out / tag / "local").glob("*.png"))
+    figs = sorted(p.name for p in out.glob("fig*.png"))
+    assert figs == [
+        "fig07_fastener_force_histories.png",
+        "fig08_fastener_force_amplitudes.png",
+        "fig09_clip_displacement_histories.png",
+        "fig10_clip_displacement_amplitudes.png",
+    ]
+    assert "worst clip" in capsys.readouterr().out
+
+
+def test_set_values_parse_as_toml_scalars():
+    got = parse_assignments(["speed_kmh=130", "direction=FST->MRT", "irregularity=none",
+                             "fastener.seat=\"preloaded\""])  # fmt: skip
+    assert got == {"speed_kmh": 130, "direction": "FST->MRT", "irregularity": None,
+                   "fastener.seat": "preloaded"}  # fmt: skip
+    with pytest.raises(SystemExit, match="KEY=VALUE"):
+        parse_assignments(["speed_kmh"])
+
+
+def test_simulate_help_lists_examples(capsys):
+    with pytest.raises(SystemExit):
+        main(["simulate", "--help"])
+    assert "examples" in capsys.readouterr().out

@@ -34,9 +34,9 @@ examples:
   vtts surrogate fit results/tts_doe --output life_days_rainflow
   vtts surrogate sobol results/tts_doe
   vtts surrogate query results/tts_doe --set speed_kmh=130 \\
-      --set slab.support_stiffness=8e6 --set direction=FST->MRT
+      --set slab.support_stiffness=8e6 --set 'direction=FST->MRT'
   vtts surrogate query results/tts_doe --output life_days_rainflow --solve speed_kmh \\
-      --target 365 --set slab.support_stiffness=8e6 --set direction=FST->MRT
+      --target 365 --set slab.support_stiffness=8e6 --set 'direction=FST->MRT'
   vtts surrogate propose results/tts_doe -k 16
 """
 
@@ -218,7 +218,9 @@ def _training_table(results: Path):
 
 
 def _saved(results: Path, wanted: list[str] | None) -> list[str]:
-    names = sorted(p.stem for p in _surrogate_dir(results).glob("*.json"))
+    # a saved surrogate is a <output>.json + <output>.npz pair (analysis.json is not one)
+    names = sorted(p.stem for p in _surrogate_dir(results).glob("*.json")
+                   if p.with_suffix(".npz").exists())  # fmt: skip
     if wanted:
         missing = [w for w in wanted if w not in names]
         if missing:

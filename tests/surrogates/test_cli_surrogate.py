@@ -113,6 +113,15 @@ def test_query_predicts_the_fake_stress(results, capsys):
     assert value == pytest.approx(fake_stress(130, 8e6, "FST->MRT"), abs=1.0)
 
 
+def test_query_of_all_outputs_ignores_the_analysis_record(results, capsys):
+    """`vtts study run --analyse` writes analysis.json beside the surrogates: not one."""
+    (results / "surrogates" / "analysis.json").write_text("{}")
+    args = ["surrogate", "query", str(results), "--set", "speed_kmh=130",
+            "--set", "slab.support_stiffness=8e6", "--set", "direction=FST->MRT"]  # fmt: skip
+    assert main(args) == 0
+    assert "max_stress_mpa" in capsys.readouterr().out
+
+
 def test_query_solve_highest_speed_under_a_stress_limit(results, capsys):
     """Upper 95 % bound of stress <= 700 MPa: closed form v = 3.6 (700 − rest) / 3."""
     rest = fake_stress(0.0, 8e6, "FST->MRT")

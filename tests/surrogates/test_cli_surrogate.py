@@ -202,10 +202,15 @@ def test_every_action_has_help(action, capsys):
 
 
 def test_lives_get_log10_and_a_cap_in_their_units():
+    """Same rule as `vtts study run --analyse`; cycles use the study's traffic (8160/d)."""
+    from types import SimpleNamespace
+
+    from vtts import Scenario
     from vtts.cli.surrogate import _transform_for
 
-    assert _transform_for("life_days_rainflow", 36525.0, {}) == ("log10", 36525.0)
-    assert _transform_for("min_life_days_rainflow_near_line", 1e4, {}) == ("log10", 1e4)
-    assert _transform_for("life_cycles", 36525.0, {}) == ("log10", 36525.0 * 8160.0)
-    assert _transform_for("life_cycles", 36525.0, {"life_cycles": 5e6}) == ("log10", 5e6)
-    assert _transform_for("max_stress_mpa", 36525.0, {}) == ("identity", None)
+    d = SimpleNamespace(base_scenario=Scenario)
+    assert _transform_for("life_days_rainflow", 36525.0, {}, d) == ("log10", 36525.0)
+    assert _transform_for("min_life_days_rainflow_near_line", 1e4, {}, d) == ("log10", 1e4)
+    assert _transform_for("life_cycles", 36525.0, {}, d) == ("log10", 36525.0 * 8160.0)
+    assert _transform_for("life_cycles", 36525.0, {"life_cycles": 5e6}, d) == ("log10", 5e6)
+    assert _transform_for("max_stress_mpa", 36525.0, {}, d) == ("identity", None)

@@ -27,7 +27,6 @@ BOOKKEEPING = (
     "wall_time_s",
 )
 DEFAULT_LIFE_CAP = 36525.0  # days: 100 years, beyond any clip maintenance horizon
-PAPER_CYCLES_PER_DAY = 8160.0  # spec §3: 6 cars x 20 trains/h x 17 h/day x 4 wheelsets
 
 _EPILOG = """\
 examples:
@@ -201,7 +200,8 @@ def _surrogate_dir(results: Path) -> Path:
 
 
 def _training_table(results: Path):
-    """(table of ok samples, problem, numeric output names) via the studies contract."""
+    """(table of ok samples, problem, numeric output names, definition) via the studies
+    contract."""
     from studies import load_results
 
     table, definition = load_results(results)
@@ -214,7 +214,7 @@ def _training_table(results: Path):
         for c in table.columns
         if c not in skip and table[c].dtype.kind in "fi" and table[c].notna().any()
     ]
-    return table.reset_index(drop=True), problem, outputs
+    return table.reset_index(drop=True), problem, outputs, definition
 
 
 def _saved(results: Path, wanted: list[str] | None) -> list[str]:
@@ -243,17 +243,17 @@ def _load(results: Path, output: str):
     return load_surrogate(_surrogate_dir(results) / output)
 
 
-def _transform_for(output: str, life_cap_days: float, caps: dict):
-    """(transform, cap) of an output: log10 for lives, capped by unit; identity else."""
-    if "life" not in output:
-        return "identity", None
-    if output in caps:
+def _transform_for(output: str, life_cap_days: float, caps: dict, definition):
+    """(transform, cap) of an output: the rule `vtts study run --analyse` uses
+    (log10 for lives, capped in their unit with the study's traffic), or a --cap."""
+    from studies.analyse import output_transform
+    from studies.analysis import AnalysisSettings
+    from vtts.fatigue import cycles_per_day
+
+    if "life" in output and output in caps:
         return "log10", caps[output]
-    if "days" in output:
-        return "log10", life_cap_days
-    if "cycles" in output:
-        return "log10", life_cap_days * PAPER_CYCLES_PER_DAY
-    return "log10", None  # infinities refused with a message asking for --cap
+    per_day = cycles_per_day(definition.base_scenario().traffic)
+    return output_transform(output, AnalysisSettings(life_cap_days=life_cap_days), per_day)
 
 
 def _fit(args) -> int:
@@ -261,7 +261,7 @@ def _fit(args) -> int:
     from surrogates.plots import parity_plot
 
     try:
-        table, problem, outputs = _training_table(args.results)
+        table, problem, outputs, definition = _training_table(args.results)
     except (FileNotFoundError, ValueError) as exc:
         return _error(str(exc))
     chosen = args.output or outputs
@@ -277,7 +277,7 @@ def _fit(args) -> int:
         return _error(f"--cap: {exc}")
     inadequate = []
     for output in chosen:
-        transform, cap = _transform_for(output, args.life_cap, caps)
+        transform, cap = _transform_for(output, args.life_cap, caps, definition)
         model = GPSurrogate(
             problem,
             transform=transform,

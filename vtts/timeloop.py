@@ -22,7 +22,7 @@ def _accelerations(
     t, Xv, Vv, q, qd, T, Td, z0, Av, qa, Ta, P, Frec_all, d_all, zb_all,
     M, C, K, Fg, omega2, crail, perm, amp, theta_scale, wheel_s0, speed,
     kf, cf, preloaded, Pc, k2, slab_of, Xf, Ms, Om2, cslab, Kiso, Ciso, G,
-    gen, sgen, Yw_s, forces, work, zr_run, vr_run, F_run,
+    gen, sgen, Yw_s, forces, work, zr_run, vr_run, F_run, wheel_work,
 ):  # fmt: skip
     N = perm.shape[0]
     NM = q.shape[0]
@@ -59,27 +59,32 @@ def _accelerations(
             for m in range(ns2):
                 sgen[sl * ns2 + m] += F * Xf[i, m]
     fasteners_to_modal(F_run, amp, gen)  # −Σ Fi Yk(xi)
-    # wheels: Yk(s) = amp sin(kθ), θ = π s / L, by angle addition
+    # wheels: Yk(s) = amp sin(kθ), θ = π s / L, by angle addition; the four
+    # wheels' recurrences are interleaved (independent chains run in parallel)
+    s0, c0, s1, c1, zw = wheel_work[0], wheel_work[1], wheel_work[2], wheel_work[3], wheel_work[4]
     for j in range(4):
+        zw[j] = 0.0
         th = theta_scale * (wheel_s0[j] + speed * t)
-        s1 = np.sin(th)
-        c1 = np.cos(th)
-        s = s1
-        c = c1
-        zr = 0.0
-        for k in range(NM):
-            Yw_s[j, k] = amp * s
-            zr += amp * s * q[k]
-            s, c = s * c1 + c * s1, c * c1 - s * s1
-        delta = Xv[6 + j] - zr - z0[j]  # δ = Zw − Zr(xw) − Z0(xw) (spec §1.3)
+        s1[j] = np.sin(th)
+        c1[j] = np.cos(th)
+        s0[j] = s1[j]
+        c0[j] = c1[j]
+    for k in range(NM):
+        for j in range(4):
+            y = amp * s0[j]
+            Yw_s[j, k] = y
+            zw[j] += y * q[k]
+            s0[j], c0[j] = s0[j] * c1[j] + c0[j] * s1[j], c0[j] * c1[j] - s0[j] * s1[j]
+    for j in range(4):
+        delta = Xv[6 + j] - zw[j] - z0[j]  # δ = Zw − Zr(xw) − Z0(xw) (spec §1.3)
         if forces.shape[0]:
             P[j] = forces[j]  # prescribed moving forces (validation against Frýba)
         elif delta > 0.0:
             P[j] = (delta / G) ** 1.5
         else:
             P[j] = 0.0
-        for k in range(NM):
-            gen[k] += P[j] * Yw_s[j, k]
+    for k in range(NM):
+        gen[k] += P[0] * Yw_s[0, k] + P[1] * Yw_s[1, k] + P[2] * Yw_s[2, k] + P[3] * Yw_s[3, k]
     # rail modes: q̈k = −ωk² qk − 2ζωk q̇k − Σ Fi Yk(xi) + Σ Pj Yk(xwj)
     for k in range(NM):
         qa[k] = gen[k] - omega2[k] * q[k] - crail[k] * qd[k]
@@ -150,6 +155,7 @@ def run_loop(
     zr_run = np.zeros(N)
     vr_run = np.zeros(N)
     F_run = np.zeros(N)
+    wheel_work = np.zeros((5, 4))
     n_rec = rec.shape[0]
     for step in range(n_steps + 1):
         if step > 0:
@@ -162,7 +168,7 @@ def run_loop(
             step * dt, Xv, Vv, q, qd, T, Td, z0[step], Av, qa, Ta, P, F_all, d_all, zb_all,
             M, C, K, Fg, omega2, crail, perm, amp, theta_scale, wheel_s0, speed,
             kf, cf, preloaded, Pc, k2, slab_of, Xf, Ms, Om2, cslab, Kiso, Ciso, G,
-            gen, sgen, Yw_s, forces, work, zr_run, vr_run, F_run,
+            gen, sgen, Yw_s, forces, work, zr_run, vr_run, F_run, wheel_work,
         )  # fmt: skip
         for j in range(4):
             if P[j] == 0.0:

@@ -86,7 +86,14 @@ class RedesignSettings:
     objective : str
         Life output to maximise, d (the worst clip over FL1…FL5, FR1…FR5).
     life_cap_days : float
-        Surrogate cap, d: longer lives (and inf) read "at least this".
+        Surrogate cap, d: longer lives (and inf) read "at least this". Default
+        1e8 d, so that only infinite lives (no damaging cycle) are capped: on the
+        real study a cap of 36 525 d set half the runs to it and the GP's
+        leave-one-out Q² fell from 0.97 to 0.89.
+    horizon_days : float
+        Life that is enough, d (default 100 years): the Pareto set and the choice
+        take lives (bounds, and the full model's lives) clipped at it, so of two
+        designs beyond it the cheaper wins.
     confidence : float
         One-sided level of the lower bound a design is judged by, –.
     n_speeds : int
@@ -115,7 +122,8 @@ class RedesignSettings:
     """
 
     objective: str = OBJECTIVE
-    life_cap_days: float = 36525.0
+    life_cap_days: float = 1e8
+    horizon_days: float = 36525.0
     confidence: float = 0.95
     n_speeds: int = 5
     n_candidates: int = 2048
@@ -156,10 +164,14 @@ class RedesignSettings:
             raise ValueError(
                 f"RedesignSettings.confidence = {self.confidence!r} is not allowed: 0.5 < c < 1"
             )
-        if not (math.isfinite(self.life_cap_days) and self.life_cap_days > 0):
-            raise ValueError(
-                f"RedesignSettings.life_cap_days = {self.life_cap_days!r} is not allowed: > 0"
-            )
+        for name in ("life_cap_days", "horizon_days"):
+            v = getattr(self, name)
+            if (
+                isinstance(v, bool)
+                or not isinstance(v, int | float)
+                or not (math.isfinite(v) and v > 0)
+            ):
+                raise ValueError(f"RedesignSettings.{name} = {v!r} is not allowed: a number > 0")
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -371,7 +383,7 @@ def redesign(
     t0 = time.perf_counter()
     cand_base = prepare(space, space.candidates(s.n_candidates, seed=s.seed), s.cost)
     timings["candidates_s"] = time.perf_counter() - t0
-    judged = dict(n_speeds=s.n_speeds, confidence=s.confidence)
+    judged = dict(horizon_days=s.horizon_days, n_speeds=s.n_speeds, confidence=s.confidence)
     t0 = time.perf_counter()
     verify_points: list[dict] = []
     run_meta: list[dict] = []  # per verification point: design id, the choosing round's prediction
@@ -455,7 +467,7 @@ def redesign(
         cap_days=s.life_cap_days,
         weights=s.cost,
     )
-    designs = recommend(verdict, len(s.margins) + 1)
+    designs = recommend(verdict, len(s.margins) + 1, horizon_days=s.horizon_days)
     t0 = time.perf_counter()
     final = _fit(space, data, s, log, "all runs")
     timings["final_fit_s"] = time.perf_counter() - t0

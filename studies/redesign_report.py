@@ -146,6 +146,15 @@ def pareto_figure(t: RedesignTables) -> Figure:
     ax.axhline(
         t.target_days, color="tab:blue", ls="--", lw=1, label=f"design life {t.target_days:.0f} d"
     )
+    horizon = t.meta["settings"].get("horizon_days")
+    if horizon:
+        ax.axhline(
+            horizon,
+            color="0.4",
+            ls=":",
+            lw=1,
+            label=f"horizon {horizon:.0f} d: more life buys nothing",
+        )
     ax.set_yscale("log")
     ax.set_xlabel("cost proxy C (fastener-equivalents, per rail line)")
     ax.set_ylabel("worst clip life FL1…FR5, worst speed & direction (d)")
@@ -188,7 +197,14 @@ def by_position_figure(t: RedesignTables, design_ids: list[str], speed, directio
     """Force, clip displacement, stress and life by fastener at one operating point."""
     fig = _figure(10.0, 8.0)
     axes = fig.subplots(4, 1, sharex=True)
-    cap = float(t.meta["settings"]["life_cap_days"])
+    runs = [_run_at(t, did, speed, direction) for did in design_ids]
+    lives = [
+        float(r.get(f"life_days_rainflow_{lab}", np.nan))
+        for r in runs
+        if r is not None
+        for lab in LABELS
+    ]
+    top = 3 * max([v for v in lives if np.isfinite(v)] + [t.target_days])  # for "no cycle"
     x = np.arange(len(LABELS))
     panels = [
         ("fastener_force_amplitude_kn_", "largest fastener force (kN)", False),
@@ -196,17 +212,16 @@ def by_position_figure(t: RedesignTables, design_ids: list[str], speed, directio
         ("max_stress_mpa_", "largest hot-spot stress (MPa)", False),
         ("life_days_rainflow_", "clip life, rainflow (d; ▲ no damaging cycle)", True),
     ]
-    for k, did in enumerate(design_ids):
-        run = _run_at(t, did, speed, direction)
+    for k, (did, run) in enumerate(zip(design_ids, runs, strict=True)):
         if run is None:
             continue
         color = "black" if did == "T" else COLORS[k % len(COLORS)]
         name = "traditional" if did == "T" else did
         for ax, (prefix, _, log) in zip(axes, panels, strict=True):
             y = np.array([float(run.get(prefix + lab, np.nan)) for lab in LABELS])
-            if log:  # no damaging cycle: drawn at the cap, as a triangle
+            if log:  # no damaging cycle: drawn above the finite lives, as a triangle
                 inf = np.isinf(y)
-                y = np.where(inf, cap, y)
+                y = np.where(inf, top, y)
                 ax.scatter(x[inf], y[inf], marker="^", color=color, s=18)
             ax.plot(x, y, marker="o", ms=3, color=color, label=name)
             if prefix == "clip_displacement_amplitude_mm_":

@@ -9,7 +9,9 @@ A Sobol' set covers six dimensions coarsely, so the Pareto set is then
 one 1/16 of its range up or down, in log for log scales; a neighbouring,
 smallest or largest level) are judged too, and the set is rebuilt, until no new
 design enters it (or ``iterations``). Each design is judged at its worst
-operating point by the lower one-sided bound (:func:`worst_case`).
+operating point by the lower one-sided bound (:func:`worst_case`), clipped at a
+*horizon* (default 100 years): beyond it more life buys nothing, so of two
+designs past the horizon the cheaper one is better.
 
 Choice (:func:`choose_designs`): for each *margin* M (default 1, 2, 4), the
 cheapest Pareto design whose lower bound reaches M × the design life — the
@@ -67,10 +69,17 @@ def prepare(space: DesignSpace, designs: pd.DataFrame, weights: CostWeights, kno
     return pd.DataFrame(rows)
 
 
-def judge(space: DesignSpace, gp, designs: pd.DataFrame, **kw) -> pd.DataFrame:
-    """Prepared designs (:func:`prepare`) with the surrogate's worst case beside."""
+def judge(
+    space: DesignSpace, gp, designs: pd.DataFrame, *, horizon_days: float = math.inf, **kw
+) -> pd.DataFrame:
+    """Prepared designs (:func:`prepare`) with the surrogate's worst case beside, and
+    ``z_objective``: ``z_lower`` (log10 d) clipped at log10 ``horizon_days``, the
+    life that is enough — designs whose bound reaches it are equally good, so the
+    cheapest wins. ``kw``: ``n_speeds``, ``confidence`` of :func:`worst_case`."""
     designs = designs.reset_index(drop=True)
-    return pd.concat([designs, worst_case(gp, space, designs, **kw)], axis=1)
+    out = pd.concat([designs, worst_case(gp, space, designs, **kw)], axis=1)
+    out["z_objective"] = out["z_lower"].clip(upper=math.log10(horizon_days))
+    return out
 
 
 def neighbours(space: DesignSpace, design: dict) -> list[dict]:
@@ -114,7 +123,7 @@ def refine_front(
     iterations : int
         Rounds of neighbour generation at most.
     **kw
-        ``n_speeds``, ``confidence`` of the worst case.
+        ``horizon_days``, ``n_speeds``, ``confidence`` of :func:`judge`.
 
     Returns
     -------
@@ -122,7 +131,7 @@ def refine_front(
     """
     pool = pool.reset_index(drop=True)
     for _ in range(iterations):
-        front = pool[pareto_mask(pool["cost_fastener_equivalents"], pool["z_lower"])]
+        front = pool[pareto_mask(pool["cost_fastener_equivalents"], pool["z_objective"])]
         fresh = [n for d in front[space.design_names].to_dict("records")
                  for n in neighbours(space, d)]  # fmt: skip
         new = (
@@ -131,11 +140,11 @@ def refine_front(
         if not len(new):
             break
         pool = pd.concat([pool, judge(space, gp, new, **kw)], ignore_index=True)
-        after = pool[pareto_mask(pool["cost_fastener_equivalents"], pool["z_lower"])]
+        after = pool[pareto_mask(pool["cost_fastener_equivalents"], pool["z_objective"])]
         if set(after["design_key"]) == set(front["design_key"]):
             break
     pool = pool.copy()
-    pool["pareto"] = pareto_mask(pool["cost_fastener_equivalents"], pool["z_lower"])
+    pool["pareto"] = pareto_mask(pool["cost_fastener_equivalents"], pool["z_objective"])
     return pool
 
 
@@ -143,14 +152,15 @@ def choose_designs(
     candidates: pd.DataFrame, target_days: float, margins=(1.0, 2.0, 4.0), exclude=()
 ) -> list:
     """Indices of the designs to verify, cheapest first: per margin M, the cheapest
-    Pareto design whose lower bound reaches M × ``target_days``, and the
-    longest-lived Pareto design (the cheapest way to the most life the space
-    offers; the only one when no margin is reached). A design serving several
+    Pareto design (cost vs ``z_objective``) whose lower bound reaches M ×
+    ``target_days``, and the longest-lived Pareto design (the cheapest way to the
+    most life the space offers, up to the horizon; the only one when no margin is
+    reached). A design serving several
     margins is chosen once. Designs whose ``design_key`` is in ``exclude``
     (rejected by the full model) are left out before the Pareto set is built.
     """
     pool = candidates[~candidates["design_key"].isin(set(exclude))]
-    front = pool[pareto_mask(pool["cost_fastener_equivalents"], pool["z_lower"])]
+    front = pool[pareto_mask(pool["cost_fastener_equivalents"], pool["z_objective"])]
     front = front.sort_values("cost_fastener_equivalents")  # lives increase along it
     picked: list = []
     for m in margins:

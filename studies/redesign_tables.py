@@ -175,10 +175,10 @@ def verified_designs(
     return out[cost_first + [c for c in out.columns if c not in cost_first]]
 
 
-def recommend(verified: pd.DataFrame, top: int) -> pd.DataFrame:
+def recommend(verified: pd.DataFrame, top: int, horizon_days: float = math.inf) -> pd.DataFrame:
     """Mark the recommended designs: full-model verified to meet the design life,
-    non-dominated in (cost, full-model worst life), the ``top`` cheapest; ranks
-    1…top by cost."""
+    non-dominated in (cost, full-model worst life clipped at ``horizon_days``),
+    the ``top`` cheapest; ranks 1…top by cost."""
     from studies.pareto import pareto_mask
 
     out = verified.copy()
@@ -186,7 +186,7 @@ def recommend(verified: pd.DataFrame, top: int) -> pd.DataFrame:
     out["rank"] = np.nan
     ok = out[out["meets_design_life"]]
     if len(ok):
-        life = np.log10(ok["life_full_worst_days"].to_numpy(float))
+        life = np.log10(np.minimum(ok["life_full_worst_days"].to_numpy(float), horizon_days))
         front = ok[pareto_mask(ok["cost_fastener_equivalents"].to_numpy(float), life)]
         front = front.sort_values(
             ["cost_fastener_equivalents", "life_full_worst_days"], ascending=[True, False]

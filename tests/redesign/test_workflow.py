@@ -119,7 +119,7 @@ def _cand(cost, lower, keys=None):
         {
             "cost_fastener_equivalents": cost,
             "life_lower_days": lower,
-            "z_lower": z,
+            "z_objective": z,
             "design_key": keys,
         }
     )
@@ -149,3 +149,16 @@ def test_designs_missing_the_design_life_by_the_full_model_are_never_recommended
     out = recommend(v, 3)
     assert out["recommended"].tolist() == [False, True, False, True]  # D2: dearer, shorter
     assert out.loc[out["recommended"], "rank"].tolist() == [1, 2]
+
+
+def test_beyond_the_horizon_the_cheaper_design_wins():
+    v = pd.DataFrame(
+        {
+            "design_id": ["D1", "D2"],
+            "cost_fastener_equivalents": [10.0, 20.0],
+            "life_full_worst_days": [5e4, 5e5],
+            "meets_design_life": [True, True],
+        }
+    )
+    assert recommend(v, 3)["recommended"].tolist() == [True, True]
+    assert recommend(v, 3, horizon_days=36525.0)["recommended"].tolist() == [True, False]

@@ -82,9 +82,16 @@ def register(subparsers) -> None:
     p.add_argument(
         "--life-cap",
         type=float,
+        default=1e8,
+        metavar="DAYS",
+        help="surrogate cap: lives above this (and inf) read 'at least' (default 1e8 d)",
+    )
+    p.add_argument(
+        "--horizon",
+        type=float,
         default=36525.0,
         metavar="DAYS",
-        help="lives above this (and inf) read 'at least' (default 36525 d)",
+        help="life that is enough: beyond it the cheaper design wins (default 36525 d)",
     )
     p.add_argument(
         "--w-spring",
@@ -117,6 +124,7 @@ def _settings(args):
         ) from None
     return RedesignSettings(
         life_cap_days=args.life_cap,
+        horizon_days=args.horizon,
         n_candidates=args.candidates,
         adaptive_rounds=args.adaptive_rounds,
         adaptive_points=args.adaptive_points,

@@ -126,19 +126,25 @@ def pareto_figure(t: RedesignTables) -> Figure:
         x = row["cost_fastener_equivalents"]
         lo = row["surrogate_worst_lower_days"]
         full = row["life_full_worst_days"]
-        color = (
-            "tab:green"
-            if row["recommended"]
-            else ("black" if row["design_id"] == "T" else "tab:red")
-        )
+        is_trad = row["design_id"] == "T"
+        color = "black" if is_trad else ("tab:green" if row["recommended"] else "tab:red")
         ax.plot([x, x], [lo, full], color=color, lw=0.8, ls=":")
         ax.scatter([x], [lo], marker="o", facecolors="none", edgecolors=color, s=40)
         ax.scatter([x], [full], marker="D", color=color, s=36)
-        ax.annotate(row["design_id"], (x, full), xytext=(4, 4), textcoords="offset points")
+        ax.annotate(
+            row["design_id"],
+            (x, full),
+            xytext=(4, -12 if is_trad else 4),
+            textcoords="offset points",
+        )
     kinds = [
-        (d["recommended"], "tab:green", "recommended: full-model worst life"),
+        (
+            d["recommended"] & (d["design_id"] != "T"),
+            "tab:green",
+            "recommended redesign: full-model worst life",
+        ),
         (~d["recommended"] & (d["design_id"] != "T"), "tab:red", "not recommended (full model)"),
-        (d["design_id"] == "T", "black", "traditional: full-model worst life"),
+        (d["design_id"] == "T", "black", "traditional (T): full-model worst life"),
     ]
     for present, color, label in kinds:
         if present.any():
@@ -156,7 +162,9 @@ def pareto_figure(t: RedesignTables) -> Figure:
             label=f"horizon {horizon:.0f} d: more life buys nothing",
         )
     ax.set_yscale("log")
-    ax.set_xlabel("cost proxy C (fastener-equivalents, per rail line)")
+    ax.set_xscale("symlog", linthresh=1.0)  # the cheapest designs (C = 0, 1, 2 …) stay apart
+    ax.set_xlim(left=-0.3)
+    ax.set_xlabel("cost proxy C (fastener-equivalents per rail line; symlog axis)")
     ax.set_ylabel("worst clip life FL1…FR5, worst speed & direction (d)")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     return fig
@@ -210,7 +218,7 @@ def by_position_figure(t: RedesignTables, design_ids: list[str], speed, directio
         ("fastener_force_amplitude_kn_", "largest fastener force (kN)", False),
         ("clip_displacement_amplitude_mm_", "clip displacement (mm)", False),
         ("max_stress_mpa_", "largest hot-spot stress (MPa)", False),
-        ("life_days_rainflow_", "clip life, rainflow (d; ▲ no damaging cycle)", True),
+        ("life_days_rainflow_", "clip life, rainflow (d)", True),
     ]
     for k, (did, run) in enumerate(zip(design_ids, runs, strict=True)):
         if run is None:
@@ -237,6 +245,7 @@ def by_position_figure(t: RedesignTables, design_ids: list[str], speed, directio
             ax.axhline(t.target_days, color="tab:blue", ls="--", lw=1)
     axes[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     axes[1].set_title("solid: largest (toward the seat), dashed: smallest", fontsize=8)
+    axes[3].set_title("▲: no damaging cycle; dashed: design life", fontsize=8)
     axes[-1].set_xticks(x, LABELS, rotation=90)
     axes[-1].set_xlabel("fastener (the transition line between FL1 and FR1)")
     return fig
@@ -304,7 +313,7 @@ def redesign_markdown(study_dir: str | Path) -> tuple[str, list[tuple[str, str, 
     order = pd.concat(
         [
             t.designs[t.designs["design_id"] == "T"],
-            rec,
+            rec[rec["design_id"] != "T"],
             t.designs[~t.designs["recommended"] & (t.designs["design_id"] != "T")],
         ]
     )
@@ -345,36 +354,64 @@ def redesign_markdown(study_dir: str | Path) -> tuple[str, list[tuple[str, str, 
             pareto_figure(t),
         )
     ]
-    if len(rec) == 0:
-        lines.append(
-            "**No verified design reaches the design life**: the search space (or the "
-            "model) does not allow it; see the rejected designs above."
-        )
-    else:
-        best = rec.iloc[0]
-        trad = t.traditional
-        if trad is not None:
-            lines.append(
-                f"The cheapest verified design ({best['design_id']}, C = "
-                f"{_f(best['cost_fastener_equivalents'])}) raises the worst near-line clip "
-                f"life from {_f(trad['life_full_worst_days'])} d ({trad['worst_full_clip']}, "
-                f"{_f(trad['worst_full_speed_kmh'])} km/h {trad['worst_full_direction']}) to "
-                f"{_f(best['life_full_worst_days'])} d ({best['worst_full_clip']}, "
-                f"{_f(best['worst_full_speed_kmh'])} km/h {best['worst_full_direction']}), "
-                f"{best['life_full_worst_days'] / target:.2g} × the design life."
-            )
+    trad = t.traditional
+    redesigns = rec[rec["design_id"] != "T"]
+    if len(redesigns) == 0:  # compare with whatever else was verified
+        redesigns = t.designs[t.designs["design_id"] != "T"].sort_values("design_id")
+    lines.append(_verdict_text(trad, rec, redesigns, target))
+    ids = (["T"] if trad is not None else []) + list(redesigns["design_id"])[:4]
+    if ids:
         speed, direction = comparison_point(t)
-        ids = (["T"] if trad is not None else []) + list(rec["design_id"])
         figures.append(
             (
                 "redesign_by_position",
-                f"Traditional transition and recommended designs at {_f(speed)} km/h {direction} "
+                f"Traditional transition and the best redesigns at {_f(speed)} km/h {direction} "
                 "(the traditional transition's worst point), full model: largest fastener force, "
                 "clip displacement, hot-spot stress and clip life by fastener.",
                 by_position_figure(t, ids, speed, direction),
             )
         )
     return "\n".join(lines) + "\n", figures
+
+
+def _where(d) -> str:
+    return (
+        f"{_f(d['life_full_worst_days'])} d ({d['worst_full_clip']}, "
+        f"{_f(d['worst_full_speed_kmh'])} km/h {d['worst_full_direction']})"
+    )
+
+
+def _verdict_text(trad, rec, redesigns, target: float) -> str:
+    """The answer in words, full-model numbers only."""
+    if len(rec) == 0:
+        return (
+            "**No verified design reaches the design life**: the search space (or the "
+            "model) does not allow it; see the designs above."
+        )
+    if trad is not None and trad["recommended"]:
+        text = (
+            f"**The traditional transition already gives the clips their design life** "
+            f"(full model): worst near-line clip {_where(trad)}, "
+            f"{trad['life_full_worst_days'] / target:.3g} × the design life, so no redesign "
+            "is needed for clip fatigue in this design space."
+        )
+        if len(redesigns):
+            b = redesigns.iloc[0]
+            text += (
+                f" The cheapest verified redesign beyond it, {b['design_id']} (C = "
+                f"{_f(b['cost_fastener_equivalents'])}: {b['design']}), gives "
+                f"{_where(b)}, {b['life_full_worst_days'] / trad['life_full_worst_days']:.3g}"
+                " × the traditional transition's."
+            )
+        return text
+    b = rec.iloc[0]
+    start = f" from {_where(trad)}" if trad is not None else ""
+    return (
+        f"The cheapest verified design, {b['design_id']} (C = "
+        f"{_f(b['cost_fastener_equivalents'])}: {b['design']}), raises the worst near-line "
+        f"clip life{start} to {_where(b)}, {b['life_full_worst_days'] / target:.3g} × the "
+        "design life."
+    )
 
 
 def redesign_section(ctx):

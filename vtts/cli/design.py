@@ -245,7 +245,13 @@ def format_designs(tables) -> str:
     else:
         lines.append("No verified design reaches the design life.")
     trad = tables.traditional
-    if trad is not None:
+    if trad is not None and trad["recommended"]:
+        lines += [
+            "",
+            "The traditional transition already meets the design life (full model): "
+            "no redesign is needed; the others buy more life.",
+        ]
+    elif trad is not None:
         lines.append("")
         lines += block(trad, "Traditional transition:")
     other = d[~d["recommended"] & (d["design_id"] != "T")]

@@ -5,8 +5,8 @@ From a finished redesign study (``studies/transition_redesign.toml``: design
 variables × speed × direction, run by :func:`studies.run_study`):
 
 1. **Surrogate.** A GP of log10 worst near-line clip life
-   (``min_life_days_rainflow_near_line``, capped) over every input
-   (:mod:`studies.redesign_surrogate`).
+   (``min_life_days_rainflow_near_line``; only infinite lives capped, at 1e8 d)
+   over every input (:mod:`studies.redesign_surrogate`).
 2. **Adaptive sampling.** ``adaptive_rounds`` batches of ``adaptive_points``
    proposals near the design-life contour (``surrogates.propose``, criterion
    ``"contour"``, target = design cycles / cycles per day), snapped to whole
@@ -14,8 +14,9 @@ variables × speed × direction, run by :func:`studies.run_study`):
    (``<study>/redesign/adaptive``), the GP refitted after each batch.
 3. **Candidates.** A Sobol' set of designs (design variables only, plus the
    traditional transition), each judged at its worst operating point (speed
-   grid × both directions) by the GP's lower one-sided 95 % bound; cost proxy
-   from :mod:`studies.redesign_cost`; Pareto set of (cost, bound).
+   grid × both directions) by the GP's lower one-sided 95 % bound, clipped at a
+   100-year horizon (beyond it the cheaper design wins); cost proxy from
+   :mod:`studies.redesign_cost`; Pareto set of (cost, clipped bound).
 4. **Choice.** The Pareto set is refined by a local search on the surrogate;
    per margin M (1, 2, 4), the cheapest Pareto design whose bound reaches M ×
    the design life, and the longest-lived Pareto design
@@ -27,7 +28,7 @@ variables × speed × direction, run by :func:`studies.run_study`):
    join the training data and steps 3–5 repeat (``verify_rounds``).
 6. **Recommendation.** Among the verified designs, those whose *full-model*
    worst life reaches the design life, non-dominated in (cost, full-model
-   life), cheapest first. The life shown for them is the full model's; the
+   life clipped at the horizon), cheapest first. The life shown for them is the full model's; the
    surrogate's prediction (of the round that chose them, before their runs) and
    its error are beside it.
 

@@ -151,8 +151,14 @@ def build_report(
     )
     timings.update(ctx.timings)
     timings["context_other_s"] = max(0.0, time.perf_counter() - t0 - sum(ctx.timings.values()))
+    if sections is None:
+        sections = SECTIONS
+        if (study_dir / "redesign" / "redesign.json").exists():  # `vtts design` has run
+            from studies.redesign_report import redesign_section
+
+            sections = (*SECTIONS, redesign_section)
     built = []
-    for fn in sections or SECTIONS:
+    for fn in sections:
         t = time.perf_counter()
         built.append(_run_section(fn, ctx))
         timings[f"section_{fn.__name__}_s"] = time.perf_counter() - t

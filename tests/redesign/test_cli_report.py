@@ -63,3 +63,13 @@ def test_report_section_plugs_into_studies_report(redesigned, tmp_path):
     assert "figures/redesign_pareto.png" in sec.markdown
     empty = redesign_section(tmp_path)
     assert empty.notes and "vtts design" in empty.markdown
+
+
+def test_vtts_report_includes_the_redesign_once_it_has_run(redesigned, tmp_path):
+    """build_report appends section 7 when results/<name>/redesign/redesign.json exists."""
+    from studies.report import build_report
+
+    _, _, root, _ = redesigned
+    rep = build_report(root / "fake_redesign", out_dir=tmp_path / "rep", baseline=False)
+    assert "## 7. Transition redesign" in rep.markdown.read_text()
+    assert [s.key for s in rep.sections][-1] == "redesign"

@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from vtts.fatigue import PSNCurve, goodman_amplitude, paper_rule_life, rainflow_life
+from vtts.pipeline import clip_lives
 from vtts.result import GlobalResult
 
 __all__ = ["FakeLocal", "FakePipelineResult", "run", "summary", "flaky_summary"]
@@ -121,28 +121,6 @@ def _global(scenario) -> GlobalResult:
     )
 
 
-def _lives(scenario, stress: pd.DataFrame) -> pd.DataFrame:
-    """Lives of every clip with the real fatigue chain (as vtts.pipeline.clip_lives)."""
-    curve = PSNCurve.from_fatigue(scenario.fatigue)
-    Sb = scenario.material.ultimate_strength
-    rows = {}
-    for label in stress.columns:
-        h = stress[label].to_numpy()
-        smax, smin = float(h.max()), float(h.min())
-        paper = paper_rule_life(smax, smin, Sb, curve, scenario.traffic)
-        rf = rainflow_life(h, Sb, curve, scenario.traffic)
-        rows[label] = {
-            "max_stress_mpa": smax / 1e6,
-            "min_stress_mpa": smin / 1e6,
-            "goodman_amplitude_mpa": goodman_amplitude(smax, smin, Sb) / 1e6,
-            "life_cycles": paper.cycles,
-            "life_days_paper_rule": paper.days,
-            "damage_per_vehicle": rf.damage_per_vehicle,
-            "life_days_rainflow": rf.days,
-        }
-    return pd.DataFrame.from_dict(rows, orient="index").rename_axis("fastener")
-
-
 @dataclass(frozen=True)
 class FakeLocal:
     """Stand-in for ``vtts.local.LocalResult``: stress histories (Pa) and ``write``."""
@@ -215,7 +193,7 @@ def run(scenario) -> FakePipelineResult:
     """The fake pipeline: global histories -> hot-spot stress -> lives."""
     g = _global(scenario)
     stress = INSTALLED_STRESS + STRESS_PER_M * g.clip_displacement.clip(lower=0.0)
-    lives = _lives(scenario, stress)
+    lives = clip_lives(scenario, stress)
     worst = str(lives.sort_values("life_days_rainflow").index[0])
     return FakePipelineResult(scenario, g, FakeLocal(stress, worst), lives)
 

@@ -16,16 +16,6 @@ from pathlib import Path
 
 __all__ = ["register"]
 
-BOOKKEEPING = (
-    "sample",
-    "status",
-    "error",
-    "traceback",
-    "seed",
-    "scenario_key",
-    "code_version",
-    "wall_time_s",
-)
 DEFAULT_LIFE_CAP = 36525.0  # days: 100 years, beyond any clip maintenance horizon
 
 _EPILOG = """\
@@ -203,6 +193,7 @@ def _training_table(results: Path):
     """(table of ok samples, problem, numeric output names, definition) via the studies
     contract."""
     from studies import load_results
+    from studies.store import BOOKKEEPING
 
     table, definition = load_results(results)
     problem = definition.problem()

@@ -22,22 +22,21 @@ At the paper's case (120 km/h, ks = 6.9 MN/m, FST->MRT) FR1 peaks at 68 kN,
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from vtts.pipeline import clip_lives
+from vtts.pipeline import PipelineResult, clip_lives
 from vtts.result import GlobalResult
 
-__all__ = ["FakeLocal", "FakePipelineResult", "run", "summary", "flaky_summary"]
+__all__ = ["FakeLocal", "run", "summary", "flaky_summary"]
 
 INSTALLED_STRESS = 535e6  # Pa, the paper's Smin (clip installed on the rail)
 STRESS_PER_M = 303e9  # Pa/m: 1.70 mm of toe deflection -> +515 MPa (paper: 1050 MPa)
 REF_SPEED = 120 / 3.6  # m/s
 REF_STIFFNESS = 6.9e6  # N/m
-NEAR_LINE = tuple(f"F{s}{i}" for s in "LR" for i in range(1, 6))
 
 
 def _labels(n: int) -> list[str]:
@@ -153,49 +152,13 @@ class FakeLocal:
         return paths
 
 
-@dataclass(frozen=True)
-class FakePipelineResult:
-    """The contract of ``vtts.pipeline.PipelineResult`` on fake numbers."""
-
-    scenario: object
-    global_result: GlobalResult
-    local: FakeLocal
-    lives: pd.DataFrame
-    timings: dict = field(default_factory=dict)
-
-    @property
-    def worst_clip(self) -> str:
-        lv = self.lives.sort_values(
-            ["life_days_rainflow", "max_stress_mpa"], ascending=[True, False]
-        )
-        return str(lv.index[0])
-
-    def summary(self) -> dict:
-        out = self.global_result.summary()
-        worst = self.worst_clip
-        out["worst_clip"] = worst
-        for key, value in self.lives.loc[worst].items():
-            out[key] = float(value)
-        out["hot_spot"] = self.local.hot_spot_description
-        for key, value in self.lives.loc["FR1"].items():
-            out[f"{key}_FR1"] = float(value)
-        near = [lab for lab in NEAR_LINE if lab in self.lives.index]
-        out["min_life_days_rainflow_near_line"] = float(
-            self.lives.loc[near, "life_days_rainflow"].min()
-        )
-        for label, value in self.lives["life_days_rainflow"].items():
-            out[f"life_days_rainflow_{label}"] = float(value)
-        out["toe_stiffness_fe_kn_per_mm"] = self.local.toe_stiffness / 1e6
-        return out
-
-
-def run(scenario) -> FakePipelineResult:
+def run(scenario) -> PipelineResult:
     """The fake pipeline: global histories -> hot-spot stress -> lives."""
     g = _global(scenario)
     stress = INSTALLED_STRESS + STRESS_PER_M * g.clip_displacement.clip(lower=0.0)
     lives = clip_lives(scenario, stress)
     worst = str(lives.sort_values("life_days_rainflow").index[0])
-    return FakePipelineResult(scenario, g, FakeLocal(stress, worst), lives)
+    return PipelineResult(scenario, g, FakeLocal(stress, worst), lives)
 
 
 def summary(scenario) -> dict:

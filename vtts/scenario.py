@@ -569,6 +569,8 @@ class Scenario:
         (a graded zone between equal stiffnesses, isolator factor 1, end slab of the
         regular length), so equal physics gives equal keys."""
         t = self.transition
+        if len(self.track) < 2:  # invalid anyway (validate says so); nothing to normalise
+            return self
         k0 = self.track[0].fastener_stiffness or self.fastener.stiffness
         k1 = self.track[1].fastener_stiffness or self.fastener.stiffness
         k_line = t.zone_line_stiffness if t.zone_line_stiffness is not None else math.sqrt(k0 * k1)

@@ -616,8 +616,8 @@ class Scenario:
             raise ScenarioError("rail.n_modes", self.rail.n_modes, "0 (automatic) or >= 1")
         if self.slab.n_elastic_modes < 0:
             raise ScenarioError("slab.n_elastic_modes", self.slab.n_elastic_modes, ">= 0")
-        self._validate_transition()
         self._validate_fastener_and_track()
+        self._validate_transition()
         self._validate_solver_output()
         self._validate_irregularity()
         self._validate_clip_fatigue()
@@ -676,8 +676,6 @@ class Scenario:
         return t.end_slab_length if self.track[section].kind == "FST" else 0.0
 
     def _validate_transition(self) -> None:
-        if len(self.track) < 2:
-            raise ScenarioError("track", len(self.track), "at least two sections")
         t = self.transition
         a = self.fastener.spacing
         n_side = min(round(self.track[0].length / a), round(self.track[1].length / a))

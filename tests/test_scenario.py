@@ -1,0 +1,70 @@
+"""Scenario: the paper's defaults, dotted replace, TOML round trip, content key."""
+
+import math
+
+import pytest
+
+from vtts import ProfileIrregularity, Scenario, ScenarioError, Section
+
+
+def test_default_is_the_papers_case():
+    sc = Scenario()
+    assert sc.speed_kmh == 120.0 and sc.direction == "FST->MRT"
+    assert [s.kind for s in sc.track] == ["FST", "MRT"] and sc.transition_x == 75.0
+    assert sc.slab.mass == pytest.approx(37_500.0)  # half of 25 × 3 × 0.4 × 2500 kg
+    assert sc.rail.bending_stiffness == pytest.approx(6.624e6, rel=1e-3)
+    assert sc.vehicle.static_wheel_load == pytest.approx(74_065.5)
+
+
+def test_replace_by_dotted_path_and_coercion():
+    sc = Scenario().replace(**{"slab.support_stiffness": 8e6, "speed_kmh": 100,
+                               "irregularity.seed": 3})  # fmt: skip
+    assert sc.slab.support_stiffness == 8e6 and sc.speed_kmh == 100.0
+    assert isinstance(sc.speed_kmh, float) and sc.irregularity.seed == 3
+    assert Scenario().slab.support_stiffness == 6.9e6  # frozen: the original is untouched
+    with pytest.raises(ScenarioError, match="rail.n_modes"):
+        Scenario().replace(**{"rail.n_modes": 2.5})
+    with pytest.raises(ScenarioError, match="set it to a table first"):
+        Scenario(irregularity=None).replace(**{"irregularity.seed": 1})
+
+
+@pytest.mark.parametrize(
+    "sc",
+    [
+        Scenario(),
+        Scenario(irregularity=None, direction="MRT->FST"),
+        Scenario(irregularity=ProfileIrregularity((70.0, 75.0, 80.0), (0.0, 0.002, 0.0))),
+        Scenario(track=(Section("MRT", 36.0, fastener_stiffness=20e6), Section("FST", 75.0))),
+        Scenario().replace(
+            **{"transition.zone_fasteners": 3, "transition.zone_line_stiffness": 1e7}
+        ),  # fmt: skip
+    ],
+)
+def test_toml_round_trip(sc, tmp_path):
+    path = tmp_path / "s.toml"
+    sc.to_toml(path)
+    back = Scenario.from_toml(path)
+    assert back == sc and back.key() == sc.key()
+
+
+def test_partial_toml_keeps_defaults(tmp_path):
+    path = tmp_path / "p.toml"
+    path.write_text("speed_kmh = 140\n[slab]\nsupport_stiffness = 5e6\n")
+    sc = Scenario.from_toml(path)
+    assert sc.speed_kmh == 140.0 and sc.slab.support_stiffness == 5e6
+    assert sc.vehicle == Scenario().vehicle
+    path.write_text("[slab]\ncolour = 'grey'\n")
+    with pytest.raises(ScenarioError, match="slab.colour"):
+        Scenario.from_toml(path)
+
+
+def test_key_is_stable_and_sensitive():
+    assert Scenario().key() == Scenario().key()
+    assert len(Scenario().key()) == 16
+    assert Scenario().key() != Scenario(speed_kmh=120.0 + 1e-9).key()
+    assert Scenario().key() != Scenario().replace(**{"irregularity.seed": 1}).key()
+
+
+def test_nan_anywhere_is_refused():
+    with pytest.raises(ScenarioError, match="track\\[1\\].length"):
+        Scenario(track=(Section("FST", 75.0), Section("MRT", math.inf))).validate()

@@ -394,6 +394,21 @@ def redesign(
     verify = pd.DataFrame()
     gp = None
     trad = space.traditional()
+
+    def verdict_of(verify_table):
+        """(full-model runs, verdict per chosen design) from the verification table."""
+        runs = _runs(verify_table, run_meta)
+        verdict = verified_designs(
+            space,
+            pd.DataFrame(chosen_rows),
+            runs,
+            objective=s.objective,
+            target_days=target,
+            cap_days=s.life_cap_days,
+            weights=s.cost,
+        )
+        return runs, verdict
+
     for r in range(s.verify_rounds):
         gp = _fit(space, data, s, log, f"verification round {r + 1}")
         cand = judge(space, gp, cand_base, **judged)
@@ -437,16 +452,7 @@ def redesign(
             break
         verify, computed = _points_table(definition, out, "verify", verify_points, run_kw)
         data = _ok(table, adaptive, verify)
-        runs = _runs(verify, run_meta)
-        verdict = verified_designs(
-            space,
-            pd.DataFrame(chosen_rows),
-            runs,
-            objective=s.objective,
-            target_days=target,
-            cap_days=s.life_cap_days,
-            weights=s.cost,
-        )
+        runs, verdict = verdict_of(verify)
         passed = dict(zip(verdict["design_id"], verdict["meets_design_life"], strict=True))
         rejected |= {k for k, v in by_key.items() if not passed.get(v, False)}
         info["verdicts"] = {i: bool(passed.get(i, False)) for i in chosen_ids}
@@ -458,16 +464,7 @@ def redesign(
         if all(passed.get(i, False) for i in chosen_ids if i != "T"):
             break
     timings["verification_s"] = time.perf_counter() - t0
-    runs = _runs(verify, run_meta)
-    verdict = verified_designs(
-        space,
-        pd.DataFrame(chosen_rows),
-        runs,
-        objective=s.objective,
-        target_days=target,
-        cap_days=s.life_cap_days,
-        weights=s.cost,
-    )
+    runs, verdict = verdict_of(verify)
     designs = recommend(verdict, len(s.margins) + 1, horizon_days=s.horizon_days)
     t0 = time.perf_counter()
     final = _fit(space, data, s, log, "all runs")

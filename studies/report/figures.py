@@ -200,6 +200,12 @@ def coverage_figure(design, table, definition) -> Figure | None:
                 _plain_log(ax, "x")
             if pi.scale == "log":
                 _plain_log(ax, "y")
+    _figure_legend(fig)
+    return fig
+
+
+def _figure_legend(fig) -> None:
+    """One legend for all axes (each label once), outside the axes on the right."""
     handles, labels = [], []
     for ax in fig.axes:
         for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
@@ -207,7 +213,6 @@ def coverage_figure(design, table, definition) -> Figure | None:
                 handles.append(h)
                 labels.append(lab)
     fig.legend(handles, labels, loc="outside right upper", fontsize=8)
-    return fig
 
 
 def outputs_vs_inputs_figure(table, definition, outputs) -> Figure | None:
@@ -270,13 +275,7 @@ def outputs_vs_inputs_figure(table, definition, outputs) -> Figure | None:
             ax.set_xlabel(input_quantity(p.name).label)
             ax.set_ylabel(qo.label)
             ax.grid(alpha=0.3)
-    handles, labels = [], []
-    for ax in fig.axes:
-        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
-            if lab not in labels:
-                handles.append(h)
-                labels.append(lab)
-    fig.legend(handles, labels, loc="outside right upper", fontsize=8)
+    _figure_legend(fig)
     return fig
 
 

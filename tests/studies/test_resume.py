@@ -42,7 +42,9 @@ def test_resume_after_ctrl_c_and_kill_9_loses_nothing(make_study, tmp_path, monk
     study = make_study(samples=N, model="slow")
     root, log = tmp_path / "res", tmp_path / "calls.log"
     samples_dir = root / "fake" / "samples"
-    env = {**os.environ, "FAKE_MODEL_SLEEP_S": "0.1", "FAKE_MODEL_LOG": str(log)}
+    # 0.25 s per sample: 24 samples leave ≥ 2.5 s after each interrupt is sent, so a
+    # loaded machine cannot finish the study before the signal lands
+    env = {**os.environ, "FAKE_MODEL_SLEEP_S": "0.25", "FAKE_MODEL_LOG": str(log)}
 
     # Ctrl-C: the run stops, keeps what finished, writes the table, exits 130
     proc = _start(study, root, env)

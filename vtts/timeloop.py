@@ -41,8 +41,8 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-import scipy.fft
 from numba import njit
+from rocket_fft.lowlevel import dst
 
 from vtts.loop_bundles import Excitation, LoopConstants, LoopRecord, LoopState
 from vtts.rail_transform import modal_to_fasteners
@@ -82,6 +82,11 @@ class _Workspace(NamedTuple):
     ar0: np.ndarray
     zb: np.ndarray
     vb: np.ndarray
+    ab: np.ndarray
+    ab0: np.ndarray
+    yF: np.ndarray
+    ya: np.ndarray
+    axes: np.ndarray
     F: np.ndarray
     d: np.ndarray
     gen: np.ndarray
@@ -96,6 +101,8 @@ class _Workspace(NamedTuple):
     dmin: np.ndarray
     guard_P: np.ndarray
     guard_F: np.ndarray
+    A_slab: np.ndarray
+    u_slab: np.ndarray
     rec: np.ndarray
     out: np.ndarray
 
@@ -105,12 +112,36 @@ def _workspace(c: LoopConstants, s: LoopState, r: LoopRecord) -> _Workspace:
     z = np.zeros
     return _Workspace(
         Av=z(10), qa=z(NM), Ta=z(nsd), Av0=z(10), qa0=z(NM), Ta0=z(nsd),
-        zr=z(N), vr=z(N), ar0=z(N), zb=z(N), vb=z(N), F=z(N), d=z(N),
-        gen=z(NM), sgen=z(nsd), Sw=z((NM, 4)), zw=z(4), P=z(4), work=z(N),
+        zr=z(N), vr=z(N), ar0=z(N), zb=z(N), vb=z(N), ab=z(N), ab0=z(N), yF=z(N), ya=z(N),
+        axes=np.zeros(1, dtype=np.int64), F=z(N), d=z(N),
+        gen=z(NM), sgen=z(nsd), Sw=z((4, NM)), zw=z(4), P=z(4), work=z(N),
         Fmax=np.full(N, -np.inf), Fmin=np.full(N, np.inf),
         dmax=np.full(N, -np.inf), dmin=np.full(N, np.inf),
-        guard_P=z(4), guard_F=z(N), rec=np.ascontiguousarray(c.perm[r.rec]), out=z(3),
+        guard_P=z(4), guard_F=z(N), A_slab=_slab_matrices(c), u_slab=z(_slab_width(c)),
+        rec=np.ascontiguousarray(c.perm[r.rec]), out=z(3),
     )  # fmt: skip
+
+
+def _slab_width(c: LoopConstants) -> int:
+    """Length of a slab's generalised-force product: its fasteners and 2 ns2 modes."""
+    spans = zip(c.slab_lo, c.slab_hi, strict=True)
+    n_f = max((int(hi) - max(int(lo), 0) for lo, hi in spans), default=0)
+    return n_f + 2 * c.Om2.shape[1]
+
+
+def _slab_matrices(c: LoopConstants) -> np.ndarray:
+    """Per slab, the rows of Σi Fi Xm(xi) − Σn (Kmn Tn + Cmn Ṫn) as one matrix
+    A = [X | −K | −C] (shape (n_slabs, ns2, width)), to be multiplied by
+    u = [F(lo:hi), T, Ṫ]: one product of ≈ 80 terms per mode instead of three short ones."""
+    n_slabs, ns2 = c.Om2.shape
+    A = np.zeros((n_slabs, ns2, _slab_width(c)))
+    for sl in range(n_slabs):
+        lo, hi = max(int(c.slab_lo[sl]), 0), int(c.slab_hi[sl])
+        nf = hi - lo
+        A[sl, :, :nf] = c.XfT[:, lo:hi]
+        A[sl, :, nf : nf + ns2] = -c.Kiso[sl].T
+        A[sl, :, nf + ns2 : nf + 2 * ns2] = -c.Ciso[sl].T
+    return A
 
 
 def run_loop(c: LoopConstants, x: Excitation, s: LoopState, r: LoopRecord) -> LoopOutcome:
@@ -187,21 +218,29 @@ def _run(c, x, s, r, w):
     # ---- unpack the bundles once
     dt, n_steps, psi, phi = c.dt, c.n_steps, c.psi, c.phi
     amp, G, Pc, k2, preloaded = c.amp, c.G, c.Pc, c.k2, c.preloaded
-    kf, cf, XfT, Kiso, Ciso, Om2, cslab = c.kf, c.cf, c.XfT, c.Kiso, c.Ciso, c.Om2, c.cslab
+    kf, cf, XfT, Om2, cslab = c.kf, c.cf, c.XfT, c.Om2, c.cslab
     omega2, crail, M, Cv, Kv, Fg = c.omega2, c.crail, c.M, c.C, c.K, c.Fg
     z0, forces = x.z0, x.forces
     Xv, Vv, q, qd, T, Td = s.Xv, s.Vv, s.q, s.qd, s.T, s.Td
     Av, qa, Ta, Av0, qa0, Ta0 = w.Av, w.qa, w.Ta, w.Av0, w.qa0, w.Ta0
     zr, vr, ar0, zb, vb, F, d = w.zr, w.vr, w.ar0, w.zb, w.vb, w.F, w.d
-    gen, sgen, Sw, zw, P, work = w.gen, w.sgen, w.Sw, w.zw, w.P, w.work
+    ab, ab0, yF, ya, axes = w.ab, w.ab0, w.yF, w.ya, w.axes
+    gen, sgen, zw, P, work = w.gen, w.sgen, w.zw, w.P, w.work
+    Sw0, Sw1, Sw2, Sw3 = w.Sw[0], w.Sw[1], w.Sw[2], w.Sw[3]  # Yk(xwj) of wheel j by k
     Fmax, Fmin, dmax, dmin, rec = w.Fmax, w.Fmin, w.dmax, w.dmin, w.rec
     gP, gF = w.guard_P, w.guard_F
-    N, NM, ns2, n_slabs = F.shape[0], q.shape[0], Om2.shape[1], Kiso.shape[0]
+    A_slab, u_slab = w.A_slab, w.u_slab
+    N, NM, ns2, n_slabs = F.shape[0], q.shape[0], Om2.shape[1], Om2.shape[0]
     hertz = forces.shape[0] == 0  # else prescribed moving forces (Frýba validation)
     h_pos, h_neg = 0.5 * amp, -0.5 * amp  # the DSTs' factor 2 and the mode amplitude A
     # zr = Φ q, vr = Φ q̇ at the start; afterwards they step with ar = Φ q̈
     modal_to_fasteners(q, amp, work, zr)
     modal_to_fasteners(qd, amp, work, vr)
+    # zb = X T, vb = X Ṫ at the start; afterwards they step with ab = X T̈
+    for sl in range(n_slabs):
+        lo, hi, b = max(c.slab_lo[sl], 0), c.slab_hi[sl], max(sl * ns2, 0)
+        _slab_at_fasteners(T[b : b + ns2], XfT, lo, hi, zb)
+        _slab_at_fasteners(Td[b : b + ns2], XfT, lo, hi, vb)
     for step in range(n_steps + 1):
         sign = 1.0 if step % 2 == 0 else -1.0  # the period-2 guard's alternating sums
         p = psi if step > 0 else 0.0
@@ -229,8 +268,8 @@ def _run(c, x, s, r, w):
         for hk in range(NM // 2):
             k = 2 * hk  # mode k + 1 (odd) and k + 2 (even)
             qe, qo = q[k], q[k + 1]
-            Sw[k, 0], Sw[k, 1], Sw[k, 2], Sw[k, 3] = e0, e1, e2, e3
-            Sw[k + 1, 0], Sw[k + 1, 1], Sw[k + 1, 2], Sw[k + 1, 3] = o0, o1, o2, o3
+            Sw0[k], Sw1[k], Sw2[k], Sw3[k] = e0, e1, e2, e3
+            Sw0[k + 1], Sw1[k + 1], Sw2[k + 1], Sw3[k + 1] = o0, o1, o2, o3
             z_0 += e0 * qe
             z_1 += e1 * qe
             z_2 += e2 * qe
@@ -249,7 +288,7 @@ def _run(c, x, s, r, w):
             o3, po3 = C3 * o3 - po3, o3
         if NM % 2:
             k, qe = NM - 1, q[NM - 1]
-            Sw[k, 0], Sw[k, 1], Sw[k, 2], Sw[k, 3] = e0, e1, e2, e3
+            Sw0[k], Sw1[k], Sw2[k], Sw3[k] = e0, e1, e2, e3
             z_0 += e0 * qe
             z_1 += e1 * qe
             z_2 += e2 * qe
@@ -266,19 +305,6 @@ def _run(c, x, s, r, w):
                 P[j] = rr * np.sqrt(rr)
             else:
                 P[j] = 0.0
-        # ---- slab displacement under the fasteners: Zb = Σn Xn(xi) Tn, slab by slab
-        # (i = lo + n, lo clamped >= 0 and n from 0: no negative-index wraparound)
-        for sl in range(n_slabs):
-            lo, hi, b = max(c.slab_lo[sl], 0), c.slab_hi[sl], max(sl * ns2, 0)
-            for n in range(hi - lo):
-                zb[lo + n] = 0.0
-                vb[lo + n] = 0.0
-            for m in range(ns2):
-                tm, tdm = T[b + m], Td[b + m]
-                for n in range(hi - lo):
-                    xm = XfT[m, lo + n]
-                    zb[lo + n] += xm * tm
-                    vb[lo + n] += xm * tdm
         # ---- fastener forces (spec §1.2): F = kf (Zr − Zb) + cf (Żr − Żb); the preloaded
         # seat adds the clips, or once the pad separates holds by the clips alone
         for i in range(N):
@@ -319,13 +345,14 @@ def _run(c, x, s, r, w):
         # ---- rail modes: q̈k = −ωk² qk − 2ζωk q̇k − Σ Fi Yk(xi) + Σ Pj Yk(xwj)
         # −Σi Fi Yk(xi) by a DST-II, yF_k = 2 Σi Fi sin(π(k+1)(2i+1)/2N); modes above N
         # take the values of their alias 2N − k
-        yF = scipy.fft.dst(F, type=2)
+        dst(F, yF, axes, 2, h_neg, False, 1)  # into yF, scaled by h_neg
         for k in range(min(NM, N)):
-            gen[k] = h_neg * yF[k]
+            gen[k] = yF[k]
         for k in range(NM - N):
-            gen[N + k] = h_neg * yF[N - 2 - k]
+            gen[N + k] = yF[N - 2 - k]
+        P0, P1, P2, P3 = P[0], P[1], P[2], P[3]
         for k in range(NM):
-            gk = gen[k] + (P[0] * Sw[k, 0] + P[1] * Sw[k, 1] + P[2] * Sw[k, 2] + P[3] * Sw[k, 3])
+            gk = gen[k] + (P0 * Sw0[k] + P1 * Sw1[k] + P2 * Sw2[k] + P3 * Sw3[k])
             a_k = gk - omega2[k] * q[k] - crail[k] * qd[k]
             qa[k] = a_k  # and q, q̇ move on to t + Δt (Zhai, spec §1.5), in the same pass
             q[k] += qd[k] * dt + zx * a_k - zx0 * qa0[k]
@@ -339,10 +366,10 @@ def _run(c, x, s, r, w):
             work[k] = qa[k]
         for k in range(N, NM):
             work[2 * N - k - 2] += qa[k]
-        ya = scipy.fft.dst(work, type=3)  # ya_i = (−1)^i x_(N−1) + 2 Σk x_k sin(…)
-        last = work[N - 1]
+        dst(work, ya, axes, 3, h_pos, False, 1)  # ya_i = h_pos ((−1)^i x_(N−1) + 2 Σk x_k sin(…))
+        last = h_pos * work[N - 1]
         for i in range(N):
-            a_i = h_pos * (ya[i] + (last if i % 2 == 0 else -last))
+            a_i = ya[i] + (last if i % 2 == 0 else -last)
             zr[i] += vr[i] * dt + zx * a_i - zx0 * ar0[i]
             vr[i] += zv * a_i - zv0 * ar0[i]
             ar0[i] = a_i
@@ -350,15 +377,13 @@ def _run(c, x, s, r, w):
         # matrices are symmetric (ks Xᵀ X): their products run by rows, no reduction
         for sl in range(n_slabs):
             lo, hi, b = max(c.slab_lo[sl], 0), c.slab_hi[sl], max(sl * ns2, 0)
+            nf = hi - lo
+            for n in range(nf):
+                u_slab[n] = F[lo + n]
             for m in range(ns2):
-                acc = 0.0
-                for n in range(hi - lo):
-                    acc += F[lo + n] * XfT[m, lo + n]
-                sgen[b + m] = acc
-            for n in range(ns2):
-                tn, tdn = T[b + n], Td[b + n]
-                for m in range(ns2):
-                    sgen[b + m] -= Kiso[sl, n, m] * tn + Ciso[sl, n, m] * tdn
+                u_slab[nf + m] = T[b + m]
+                u_slab[nf + ns2 + m] = Td[b + m]
+            _rows_dot(A_slab[sl], u_slab, nf + 2 * ns2, sgen[b : b + ns2])
             inv = c.Ms_inv[sl]
             for m in range(ns2):
                 a_m = sgen[b + m] * inv - Om2[sl, m] * T[b + m] - cslab[sl, m] * Td[b + m]
@@ -366,6 +391,13 @@ def _run(c, x, s, r, w):
                 T[b + m] += Td[b + m] * dt + zx * a_m - zx0 * Ta0[b + m]
                 Td[b + m] += zv * a_m - zv0 * Ta0[b + m]
                 Ta0[b + m] = a_m
+            # the slab under its fasteners, ab = X T̈, and zb, żb move on to t + Δt (Zhai)
+            _cols_axpy(A_slab[sl], Ta[b : b + ns2], nf, ab[lo:hi])  # the X part of A
+            for i in range(lo, hi):
+                a_i = ab[i]
+                zb[i] += vb[i] * dt + zx * a_i - zx0 * ab0[i]
+                vb[i] += zv * a_i - zv0 * ab0[i]
+                ab0[i] = a_i
         # ---- vehicle (spec §1.1): M Ẍv = Fg − C Ẋv − K Xv − Bᵀ P
         for a in range(10):
             g = Fg[a]
@@ -396,6 +428,59 @@ def _run(c, x, s, r, w):
             if bad >= 0:
                 return DIVERGED, step, bad
     return 0, n_steps, -1
+
+
+@njit(cache=True, fastmath=_FM)
+def _rows_dot(A, u, n, out):
+    """out[m] = Σ_(j<n) A[m, j] u[j] for every row m, six rows per pass over u."""
+    rows = out.shape[0]
+    m = 0
+    while m + 6 <= rows:
+        a0 = a1 = a2 = a3 = a4 = a5 = 0.0
+        r0, r1, r2, r3, r4, r5 = A[m], A[m + 1], A[m + 2], A[m + 3], A[m + 4], A[m + 5]
+        for j in range(n):
+            uj = u[j]
+            a0 += r0[j] * uj
+            a1 += r1[j] * uj
+            a2 += r2[j] * uj
+            a3 += r3[j] * uj
+            a4 += r4[j] * uj
+            a5 += r5[j] * uj
+        out[m], out[m + 1], out[m + 2], out[m + 3], out[m + 4], out[m + 5] = a0, a1, a2, a3, a4, a5
+        m += 6
+    for mm in range(m, rows):
+        acc = 0.0
+        r = A[mm]
+        for j in range(n):
+            acc += r[j] * u[j]
+        out[mm] = acc
+
+
+@njit(cache=True, fastmath=_FM)
+def _cols_axpy(A, t, n, out):
+    """out[j] = Σm t_m A[m, j] for j < n, six rows of A per pass over out."""
+    for j in range(n):
+        out[j] = 0.0
+    rows = t.shape[0]
+    m = 0
+    while m + 6 <= rows:
+        r0, r1, r2, r3, r4, r5 = A[m], A[m + 1], A[m + 2], A[m + 3], A[m + 4], A[m + 5]
+        t0, t1, t2, t3, t4, t5 = t[m], t[m + 1], t[m + 2], t[m + 3], t[m + 4], t[m + 5]
+        for j in range(n):
+            out[j] += (t0 * r0[j] + t1 * r1[j] + t2 * r2[j]) + (
+                t3 * r3[j] + t4 * r4[j] + t5 * r5[j]
+            )
+        m += 6
+    for mm in range(m, rows):
+        r, tm = A[mm], t[mm]
+        for j in range(n):
+            out[j] += tm * r[j]
+
+
+@njit(cache=True, fastmath=_FM)
+def _slab_at_fasteners(t, XfT, lo, hi, out):
+    """out[i] = Σm Xm(xi) t_m for the fasteners lo ≤ i < hi of one slab (spec §1.2)."""
+    _cols_axpy(XfT[:, lo:hi], t, hi - lo, out[lo:hi])
 
 
 @njit(cache=True)

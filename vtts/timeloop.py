@@ -72,7 +72,6 @@ class _Workspace(NamedTuple):
     running-order extremes, guard sums."""
 
     Av: np.ndarray
-    qa: np.ndarray
     Ta: np.ndarray
     Av0: np.ndarray
     qa0: np.ndarray
@@ -89,8 +88,6 @@ class _Workspace(NamedTuple):
     axes: np.ndarray
     F: np.ndarray
     d: np.ndarray
-    gen: np.ndarray
-    sgen: np.ndarray
     Sw: np.ndarray
     zw: np.ndarray
     P: np.ndarray
@@ -111,10 +108,10 @@ def _workspace(c: LoopConstants, s: LoopState, r: LoopRecord) -> _Workspace:
     N, NM, nsd = c.perm.shape[0], s.q.shape[0], s.T.shape[0]
     z = np.zeros
     return _Workspace(
-        Av=z(10), qa=z(NM), Ta=z(nsd), Av0=z(10), qa0=z(NM), Ta0=z(nsd),
+        Av=z(10), Ta=z(nsd), Av0=z(10), qa0=z(NM), Ta0=z(nsd),
         zr=z(N), vr=z(N), ar0=z(N), zb=z(N), vb=z(N), ab=z(N), ab0=z(N), yF=z(N), ya=z(N),
         axes=np.zeros(1, dtype=np.int64), F=z(N), d=z(N),
-        gen=z(NM), sgen=z(nsd), Sw=z((4, NM)), zw=z(4), P=z(4), work=z(N),
+        Sw=z((4, NM)), zw=z(4), P=z(4), work=z(N),
         Fmax=np.full(N, -np.inf), Fmin=np.full(N, np.inf),
         dmax=np.full(N, -np.inf), dmin=np.full(N, np.inf),
         guard_P=z(4), guard_F=z(N), A_slab=_slab_matrices(c), u_slab=z(_slab_width(c)),
@@ -130,17 +127,20 @@ def _slab_width(c: LoopConstants) -> int:
 
 
 def _slab_matrices(c: LoopConstants) -> np.ndarray:
-    """Per slab, the rows of Σi Fi Xm(xi) − Σn (Kmn Tn + Cmn Ṫn) as one matrix
-    A = [X | −K | −C] (shape (n_slabs, ns2, width)), to be multiplied by
-    u = [F(lo:hi), T, Ṫ]: one product of ≈ 80 terms per mode instead of three short ones."""
+    """Per slab, its modal accelerations as one matrix product T̈ = A u, u = [F(lo:hi), T, Ṫ]
+    (spec §1.4: Ms (T̈ + Ω² T + c Ṫ) = Σi Fi X(xi) − K T − C Ṫ), hence
+
+        A = [X | −K − Ms Ω² | −C − Ms c] / Ms,   shape (n_slabs, ns2, width):
+
+    one product of ≈ 80 terms per mode instead of three short ones."""
     n_slabs, ns2 = c.Om2.shape
     A = np.zeros((n_slabs, ns2, _slab_width(c)))
     for sl in range(n_slabs):
         lo, hi = max(int(c.slab_lo[sl]), 0), int(c.slab_hi[sl])
-        nf = hi - lo
-        A[sl, :, :nf] = c.XfT[:, lo:hi]
-        A[sl, :, nf : nf + ns2] = -c.Kiso[sl].T
-        A[sl, :, nf + ns2 : nf + 2 * ns2] = -c.Ciso[sl].T
+        nf, inv = hi - lo, c.Ms_inv[sl]
+        A[sl, :, :nf] = inv * c.XfT[:, lo:hi]
+        A[sl, :, nf : nf + ns2] = -inv * c.Kiso[sl].T - np.diag(c.Om2[sl])
+        A[sl, :, nf + ns2 : nf + 2 * ns2] = -inv * c.Ciso[sl].T - np.diag(c.cslab[sl])
     return A
 
 
@@ -218,19 +218,24 @@ def _run(c, x, s, r, w):
     # ---- unpack the bundles once
     dt, n_steps, psi, phi = c.dt, c.n_steps, c.psi, c.phi
     amp, G, Pc, k2, preloaded = c.amp, c.G, c.Pc, c.k2, c.preloaded
-    kf, cf, XfT, Om2, cslab = c.kf, c.cf, c.XfT, c.Om2, c.cslab
+    kf, cf, XfT, Om2 = c.kf, c.cf, c.XfT, c.Om2
     omega2, crail, M, Cv, Kv, Fg = c.omega2, c.crail, c.M, c.C, c.K, c.Fg
     z0, forces = x.z0, x.forces
     Xv, Vv, q, qd, T, Td = s.Xv, s.Vv, s.q, s.qd, s.T, s.Td
-    Av, qa, Ta, Av0, qa0, Ta0 = w.Av, w.qa, w.Ta, w.Av0, w.qa0, w.Ta0
+    Av, Ta, Av0, qa0, Ta0 = w.Av, w.Ta, w.Av0, w.qa0, w.Ta0
     zr, vr, ar0, zb, vb, F, d = w.zr, w.vr, w.ar0, w.zb, w.vb, w.F, w.d
     ab, ab0, yF, ya, axes = w.ab, w.ab0, w.yF, w.ya, w.axes
-    gen, sgen, zw, P, work = w.gen, w.sgen, w.zw, w.P, w.work
+    zw, P, work = w.zw, w.P, w.work
     Sw0, Sw1, Sw2, Sw3 = w.Sw[0], w.Sw[1], w.Sw[2], w.Sw[3]  # Yk(xwj) of wheel j by k
     Fmax, Fmin, dmax, dmin, rec = w.Fmax, w.Fmin, w.dmax, w.dmin, w.rec
     gP, gF = w.guard_P, w.guard_F
     A_slab, u_slab = w.A_slab, w.u_slab
     N, NM, ns2, n_slabs = F.shape[0], q.shape[0], Om2.shape[1], Om2.shape[0]
+    nsd = n_slabs * ns2
+    slab_first, slab_end = N, 0  # the fasteners from the first slab's to the last's
+    for sl in range(n_slabs):
+        slab_first = min(slab_first, max(c.slab_lo[sl], 0))
+        slab_end = max(slab_end, c.slab_hi[sl])
     hertz = forces.shape[0] == 0  # else prescribed moving forces (Frýba validation)
     h_pos, h_neg = 0.5 * amp, -0.5 * amp  # the DSTs' factor 2 and the mode amplitude A
     # zr = Φ q, vr = Φ q̇ at the start; afterwards they step with ar = Φ q̈
@@ -346,26 +351,25 @@ def _run(c, x, s, r, w):
         # −Σi Fi Yk(xi) by a DST-II, yF_k = 2 Σi Fi sin(π(k+1)(2i+1)/2N); modes above N
         # take the values of their alias 2N − k
         dst(F, yF, axes, 2, h_neg, False, 1)  # into yF, scaled by h_neg
-        for k in range(min(NM, N)):
-            gen[k] = yF[k]
-        for k in range(NM - N):
-            gen[N + k] = yF[N - 2 - k]
+        # q̈k goes straight into the DST-III's input (work; modes above N onto their
+        # alias, its entries from NM on stay 0), and q, q̇ move on to t + Δt (Zhai, spec
+        # §1.5) in the same pass
         P0, P1, P2, P3 = P[0], P[1], P[2], P[3]
-        for k in range(NM):
-            gk = gen[k] + (P0 * Sw0[k] + P1 * Sw1[k] + P2 * Sw2[k] + P3 * Sw3[k])
+        for k in range(min(NM, N)):
+            gk = yF[k] + (P0 * Sw0[k] + P1 * Sw1[k] + P2 * Sw2[k] + P3 * Sw3[k])
             a_k = gk - omega2[k] * q[k] - crail[k] * qd[k]
-            qa[k] = a_k  # and q, q̇ move on to t + Δt (Zhai, spec §1.5), in the same pass
+            work[k] = a_k
             q[k] += qd[k] * dt + zx * a_k - zx0 * qa0[k]
             qd[k] += zv * a_k - zv0 * qa0[k]
             qa0[k] = a_k
-        # ar = Φ q̈ by a DST-III (modes above N folded onto their alias), and in the same
-        # pass zr, vr move on to t + Δt (Zhai)
-        for i in range(N):
-            work[i] = 0.0
-        for k in range(min(NM, N)):
-            work[k] = qa[k]
         for k in range(N, NM):
-            work[2 * N - k - 2] += qa[k]
+            gk = yF[2 * N - k - 2] + (P0 * Sw0[k] + P1 * Sw1[k] + P2 * Sw2[k] + P3 * Sw3[k])
+            a_k = gk - omega2[k] * q[k] - crail[k] * qd[k]
+            work[2 * N - k - 2] += a_k
+            q[k] += qd[k] * dt + zx * a_k - zx0 * qa0[k]
+            qd[k] += zv * a_k - zv0 * qa0[k]
+            qa0[k] = a_k
+        # ar = Φ q̈ by the DST-III, and in the same pass zr, vr move on to t + Δt (Zhai)
         dst(work, ya, axes, 3, h_pos, False, 1)  # ya_i = h_pos ((−1)^i x_(N−1) + 2 Σk x_k sin(…))
         last = h_pos * work[N - 1]
         for i in range(N):
@@ -383,21 +387,20 @@ def _run(c, x, s, r, w):
             for m in range(ns2):
                 u_slab[nf + m] = T[b + m]
                 u_slab[nf + ns2 + m] = Td[b + m]
-            _rows_dot(A_slab[sl], u_slab, nf + 2 * ns2, sgen[b : b + ns2])
-            inv = c.Ms_inv[sl]
-            for m in range(ns2):
-                a_m = sgen[b + m] * inv - Om2[sl, m] * T[b + m] - cslab[sl, m] * Td[b + m]
-                Ta[b + m] = a_m
-                T[b + m] += Td[b + m] * dt + zx * a_m - zx0 * Ta0[b + m]
-                Td[b + m] += zv * a_m - zv0 * Ta0[b + m]
-                Ta0[b + m] = a_m
-            # the slab under its fasteners, ab = X T̈, and zb, żb move on to t + Δt (Zhai)
-            _cols_axpy(A_slab[sl], Ta[b : b + ns2], nf, ab[lo:hi])  # the X part of A
-            for i in range(lo, hi):
-                a_i = ab[i]
-                zb[i] += vb[i] * dt + zx * a_i - zx0 * ab0[i]
-                vb[i] += zv * a_i - zv0 * ab0[i]
-                ab0[i] = a_i
+            _rows_dot(A_slab[sl], u_slab, nf + 2 * ns2, Ta[b : b + ns2])
+            # the slab under its fasteners, ab = X T̈ = Ms (X / Ms) T̈
+            _cols_axpy(A_slab[sl], Ta[b : b + ns2], c.Ms_inv[sl] ** -1, nf, ab[lo:hi])
+        # T, Ṫ and zb, żb move on to t + Δt (Zhai); ab = 0 off the slabs
+        for m in range(nsd):
+            a_m = Ta[m]
+            T[m] += Td[m] * dt + zx * a_m - zx0 * Ta0[m]
+            Td[m] += zv * a_m - zv0 * Ta0[m]
+            Ta0[m] = a_m
+        for i in range(slab_first, slab_end):
+            a_i = ab[i]
+            zb[i] += vb[i] * dt + zx * a_i - zx0 * ab0[i]
+            vb[i] += zv * a_i - zv0 * ab0[i]
+            ab0[i] = a_i
         # ---- vehicle (spec §1.1): M Ẍv = Fg − C Ẋv − K Xv − Bᵀ P
         for a in range(10):
             g = Fg[a]
@@ -457,22 +460,23 @@ def _rows_dot(A, u, n, out):
 
 
 @njit(cache=True, fastmath=_FM)
-def _cols_axpy(A, t, n, out):
-    """out[j] = Σm t_m A[m, j] for j < n, six rows of A per pass over out."""
+def _cols_axpy(A, t, scale, n, out):
+    """out[j] = scale Σm t_m A[m, j] for j < n, six rows of A per pass over out."""
     for j in range(n):
         out[j] = 0.0
     rows = t.shape[0]
     m = 0
     while m + 6 <= rows:
         r0, r1, r2, r3, r4, r5 = A[m], A[m + 1], A[m + 2], A[m + 3], A[m + 4], A[m + 5]
-        t0, t1, t2, t3, t4, t5 = t[m], t[m + 1], t[m + 2], t[m + 3], t[m + 4], t[m + 5]
+        t0, t1, t2 = scale * t[m], scale * t[m + 1], scale * t[m + 2]
+        t3, t4, t5 = scale * t[m + 3], scale * t[m + 4], scale * t[m + 5]
         for j in range(n):
             out[j] += (t0 * r0[j] + t1 * r1[j] + t2 * r2[j]) + (
                 t3 * r3[j] + t4 * r4[j] + t5 * r5[j]
             )
         m += 6
     for mm in range(m, rows):
-        r, tm = A[mm], t[mm]
+        r, tm = A[mm], scale * t[mm]
         for j in range(n):
             out[j] += tm * r[j]
 
@@ -480,7 +484,7 @@ def _cols_axpy(A, t, n, out):
 @njit(cache=True, fastmath=_FM)
 def _slab_at_fasteners(t, XfT, lo, hi, out):
     """out[i] = Σm Xm(xi) t_m for the fasteners lo ≤ i < hi of one slab (spec §1.2)."""
-    _cols_axpy(XfT[:, lo:hi], t, hi - lo, out[lo:hi])
+    _cols_axpy(XfT[:, lo:hi], t, 1.0, hi - lo, out[lo:hi])
 
 
 @njit(cache=True)

@@ -105,15 +105,18 @@ def _simulate(model: Model, moving_forces: np.ndarray | None) -> GlobalResult:
     def frame(a, cols):  # the record's own buffers, not copies: nothing writes them again
         return pd.DataFrame(a, index=time_s, columns=list(cols), copy=False)
 
+    def by_fastener(a):  # (n_rec, n_out) rows: the frame's columns, each contiguous
+        return frame(a.T, labels)
+
     s_w = model.wheel_positions(np.arange(n_out) * dec)
     result = GlobalResult(
         scenario=sc,
         wheel_rail_force=frame(record.P, WHEELS),
         wheel_position=frame(model.to_track(s_w), WHEELS),
-        fastener_force=frame(record.F, labels),
-        clip_displacement=frame(record.d, labels),
-        rail_displacement=frame(record.zr, labels),
-        slab_displacement=frame(record.zb, labels),
+        fastener_force=by_fastener(record.F),
+        clip_displacement=by_fastener(record.d),
+        rail_displacement=by_fastener(record.zr),
+        slab_displacement=by_fastener(record.zb),
         vehicle=frame(record.Xv, DOF_NAMES),
         fastener_x=pd.Series(lay.x[rec], index=labels, name="x_m"),
         extremes=pd.DataFrame(

@@ -199,22 +199,25 @@ def _check_labels(d: pd.DataFrame, fasteners) -> list[str]:
 
 
 @njit(cache=True)
-def _toe_and_stress(d: np.ndarray, delta0: float, sigma_unit: float):
-    """δtoe = δ0 − d, σ = σ_unit · max(δtoe, 0) and their extremes, in one pass.
+def _toe_and_stress(dT: np.ndarray, delta0: float, sigma_unit: float, delta, stress):
+    """δtoe = δ0 − d, σ = σ_unit · max(δtoe, 0) into ``delta``, ``stress``, and their
+    extremes. The caller allocates the two histories (numpy's allocator: inside a
+    compiled function they would cost a page fault every 4 kB, ≈ 2 ms a run).
 
     Parameters
     ----------
-    d : ndarray, shape (n, m)
-        Clip displacements, m (n instants, m clips).
+    dT : ndarray, shape (m, n)
+        Clip displacements, m, one row per clip (m clips, n instants).
     delta0 : float
         δ0 = F_clamp / k_toe, m.
     sigma_unit : float
         Hot-spot von Mises stress per metre of toe deflection, Pa/m.
 
+    delta, stress : ndarray, shape (m, n)
+        Written: δtoe (m) and σ (Pa), one row per clip.
+
     Returns
     -------
-    delta, stress : ndarray, shape (m, n)
-        δtoe (m) and σ (Pa), one row per clip (each clip's history contiguous).
     extremes : ndarray, shape (4, m)
         max σ, min σ (Pa), max δtoe, min δtoe (m).
     i_max : ndarray of int, shape (m,)
@@ -222,35 +225,60 @@ def _toe_and_stress(d: np.ndarray, delta0: float, sigma_unit: float):
     lifted : ndarray of int, shape (m,)
         Instants with δtoe ≤ 0 (toe lifted off), –.
     bad : int
-        Flat index (row-major in d) of the first non-finite d, −1 if none.
+        i m + j of the first non-finite d (earliest instant i, then clip j), −1 if none;
+        nothing is computed then.
     """
-    n, m = d.shape
-    delta = np.empty((m, n))
-    stress = np.empty((m, n))
+    m, n = dT.shape
+    first = n
+    bad = -1
+    for j in range(m):  # before the fast-math kernels, which assume finite values
+        row = dT[j]
+        for i in range(first):
+            if not np.isfinite(row[i]):
+                first, bad = i, i * m + j
+                break
+    if bad >= 0:
+        return np.zeros((4, m)), np.zeros(m, np.int64), np.zeros(m, np.int64), bad
+    _toe_histories(dT, delta0, sigma_unit, delta, stress)
+    ext, i_max, lifted = _history_extremes(delta, stress)
+    return ext, i_max, lifted, -1
+
+
+@njit(cache=True, fastmath=True)
+def _toe_histories(dT, delta0, sigma_unit, delta, stress):
+    """δtoe = δ0 − d and σ = σ_unit · max(δtoe, 0), row by row (finite d)."""
+    m, n = dT.shape
+    for j in range(m):
+        x, t_row, s_row = dT[j], delta[j], stress[j]
+        for i in range(n):
+            t = delta0 - x[i]
+            t_row[i] = t
+            s_row[i] = (0.0 if t < 0.0 else t) * sigma_unit  # the toe is a one-sided contact
+
+
+@njit(cache=True, fastmath=True)
+def _history_extremes(delta, stress):
+    """Per row: max σ, min σ, max δ, min δ; the first instant of max σ; the number of
+    instants with δ ≤ 0 (finite values)."""
+    m, n = delta.shape
     ext = np.empty((4, m))
     i_max = np.zeros(m, np.int64)
     lifted = np.zeros(m, np.int64)
     for j in range(m):
-        ext[0, j] = ext[2, j] = -np.inf
-        ext[1, j] = ext[3, j] = np.inf
-    for i in range(n):
-        for j in range(m):
-            x = d[i, j]
-            if not np.isfinite(x):
-                return delta, stress, ext, i_max, lifted, i * m + j
-            t = delta0 - x
-            s = (0.0 if t < 0.0 else t) * sigma_unit  # the toe is a one-sided contact
-            delta[j, i] = t
-            stress[j, i] = s
-            if s > ext[0, j]:
-                ext[0, j] = s
+        s, t = stress[j], delta[j]
+        s_max, s_min, t_max, t_min, n_lift = -np.inf, np.inf, -np.inf, np.inf, 0
+        for i in range(n):
+            s_max = max(s_max, s[i])
+            s_min = min(s_min, s[i])
+            t_max = max(t_max, t[i])
+            t_min = min(t_min, t[i])
+            n_lift += 1 if t[i] <= 0.0 else 0
+        ext[0, j], ext[1, j], ext[2, j], ext[3, j], lifted[j] = s_max, s_min, t_max, t_min, n_lift
+        for i in range(n):
+            if s[i] == s_max:
                 i_max[j] = i
-            ext[1, j] = min(ext[1, j], s)
-            ext[2, j] = max(ext[2, j], t)
-            ext[3, j] = min(ext[3, j], t)
-            if t <= 0.0:
-                lifted[j] += 1
-    return delta, stress, ext, i_max, lifted, -1
+                break
+    return ext, i_max, lifted
 
 
 def run_local(
@@ -294,8 +322,10 @@ def run_local(
 
     cols = d_all.columns if labels == list(d_all.columns) else pd.Index(labels)
     d = (d_all if cols is d_all.columns else d_all[labels]).to_numpy(dtype=float)
-    delta, stress, ext, i_max, lifted, bad = _toe_and_stress(
-        d, clip.clamping_force / k, hot.von_mises_unit
+    # one row per clip: a view of a GlobalResult's frame (its columns are contiguous)
+    delta, stress = np.empty((d.shape[1], d.shape[0])), np.empty((d.shape[1], d.shape[0]))
+    ext, i_max, lifted, bad = _toe_and_stress(
+        np.ascontiguousarray(d.T), clip.clamping_force / k, hot.von_mises_unit, delta, stress
     )
     if bad >= 0:
         i, j = divmod(bad, d.shape[1])

@@ -201,9 +201,11 @@ class LoopRecord(NamedTuple):
         Recorded fasteners (track-order indices), –.
     P : ndarray, shape (n_out, 4)
         Wheel–rail forces, N.
-    F, d, zr, zb : ndarray, shape (n_out, n_rec)
+    F, d, zr, zb : ndarray, shape (n_rec, n_out)
         Fastener force (N, compression positive), relative displacement
-        d = Zr − Zb (m), rail and slab displacement (m) at the fastener.
+        d = Zr − Zb (m), rail and slab displacement (m) at the fastener; one row
+        per recorded fastener (each history contiguous, as the clip and fatigue
+        models read them).
     Xv : ndarray, shape (n_out, 10)
         Vehicle DOFs, m and rad.
     Fmax, Fmin, dmax, dmin : ndarray, shape (N,)
@@ -294,19 +296,21 @@ def excitation(z0: np.ndarray, moving_forces: np.ndarray | None = None) -> Excit
 
 
 def new_record(n_steps: int, decimation: int, rec: np.ndarray, n_fasteners: int) -> LoopRecord:
-    """Zeroed histories of every ``decimation``-th step at fasteners ``rec``, extremes
-    at ∓inf, zero contact-loss counts."""
+    """Histories of every ``decimation``-th step at fasteners ``rec`` (uninitialised:
+    the loop writes every row, and a run that stops early raises instead of returning
+    them), extremes at ∓inf, zero contact-loss counts."""
     n_out = n_steps // decimation + 1
     n_rec = len(rec)
+    e = np.empty  # not np.zeros: that clears ≈ 20 MB of recycled memory per run (2 ms)
     return LoopRecord(
         decimation=decimation,
         rec=rec,
-        P=np.zeros((n_out, 4)),
-        F=np.zeros((n_out, n_rec)),
-        d=np.zeros((n_out, n_rec)),
-        zr=np.zeros((n_out, n_rec)),
-        zb=np.zeros((n_out, n_rec)),
-        Xv=np.zeros((n_out, 10)),
+        P=e((n_out, 4)),
+        F=e((n_rec, n_out)),
+        d=e((n_rec, n_out)),
+        zr=e((n_rec, n_out)),
+        zb=e((n_rec, n_out)),
+        Xv=e((n_out, 10)),
         Fmax=np.full(n_fasteners, -np.inf),
         Fmin=np.full(n_fasteners, np.inf),
         dmax=np.full(n_fasteners, -np.inf),

@@ -147,7 +147,8 @@ def _slab_matrices(c: LoopConstants) -> np.ndarray:
 def run_loop(c: LoopConstants, x: Excitation, s: LoopState, r: LoopRecord) -> LoopOutcome:
     """Integrate ``c.n_steps`` steps from the state ``s`` (updated in place) into ``r``.
 
-    Returns a :class:`LoopOutcome`; on a stop the record holds the steps done.
+    Returns a :class:`LoopOutcome`; on a stop the record holds the steps done (the
+    rows after them as :func:`vtts.loop_bundles.new_record` left them).
     """
     _check_shapes(c, x, s, r)
     w = _workspace(c, s, r)
@@ -178,7 +179,7 @@ def _check_shapes(c: LoopConstants, x: Excitation, s: LoopState, r: LoopRecord) 
         "LoopConstants.XfT": (c.XfT.shape, (c.Om2.shape[1], N)),
     }
     for name in ("F", "d", "zr", "zb"):
-        expected[f"LoopRecord.{name}"] = (getattr(r, name).shape, (n_out, r.rec.shape[0]))
+        expected[f"LoopRecord.{name}"] = (getattr(r, name).shape, (r.rec.shape[0], n_out))
     for name, (got, want) in expected.items():
         if got != want:
             raise ValueError(f"{name} has shape {got}, the loop needs {want}")
@@ -343,10 +344,10 @@ def _run(c, x, s, r, w):
                 r.Xv[row, a] = Xv[a]
             for m in range(rec.shape[0]):
                 i = rec[m]
-                r.F[row, m] = F[i]
-                r.d[row, m] = d[i]
-                r.zb[row, m] = zb[i]
-                r.zr[row, m] = d[i] + zb[i]
+                r.F[m, row] = F[i]
+                r.d[m, row] = d[i]
+                r.zb[m, row] = zb[i]
+                r.zr[m, row] = d[i] + zb[i]
         # ---- rail modes: q̈k = −ωk² qk − 2ζωk q̇k − Σ Fi Yk(xi) + Σ Pj Yk(xwj)
         # −Σi Fi Yk(xi) by a DST-II, yF_k = 2 Σi Fi sin(π(k+1)(2i+1)/2N); modes above N
         # take the values of their alias 2N − k

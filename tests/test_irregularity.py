@@ -172,6 +172,27 @@ def test_fft_path_equals_direct_sum(x):
     assert np.max(np.abs(fast - direct)) <= 1e-12 * np.max(np.abs(direct))
 
 
+def test_rows_of_one_step_are_evaluated_together_as_each_alone():
+    """Four wheels' grids (one step, different starts) in one batch of chirp FFTs:
+    each row as its own 1-D evaluation and as the direct sum, ≤ 1e-12 of max |Z0|."""
+    irr = RandomIrregularity(seed=3)
+    steps = np.arange(5000) * 0.0125
+    x = np.array([2.0, 4.5, 17.3, 19.8])[:, None] + steps  # wheel starts, m
+    together = sample_random(irr, x)
+    W, _, A, phi = _amplitudes_phases(irr)
+    scale = np.max(np.abs(together))
+    for row, xr in zip(together, x, strict=True):
+        assert np.max(np.abs(row - sample_random(irr, xr))) <= 1e-12 * scale
+        assert np.max(np.abs(row - _direct_sum(W, A, phi, xr))) <= 1e-12 * scale
+
+
+def test_rows_of_different_steps_fall_back_to_the_direct_sum():
+    irr = RandomIrregularity(seed=3)
+    x = np.vstack([np.linspace(0.0, 10.0, 200), np.linspace(0.0, 20.0, 200)])
+    W, _, A, phi = _amplitudes_phases(irr)
+    assert np.array_equal(sample_random(irr, x).ravel(), _direct_sum(W, A, phi, x.ravel()))
+
+
 def test_non_uniform_positions_use_the_direct_sum_and_agree():
     rng = np.random.default_rng(0)
     x_grid = np.linspace(0.0, 150.0, 3001)

@@ -28,10 +28,8 @@ def _irregularity_under_wheels(model: Model) -> np.ndarray:
     """Z0 at each wheel at every step, shape (n_steps + 1, 4), m."""
     steps = np.arange(model.n_steps + 1)
     s = model.wheel_positions(steps)
-    irr = model.scenario.irregularity
-    return np.ascontiguousarray(
-        np.column_stack([irregularity_at(irr, model.to_track(s[:, j])) for j in range(4)])
-    )
+    z = irregularity_at(model.scenario.irregularity, model.to_track(s.T))  # a row per wheel
+    return np.ascontiguousarray(z.T)
 
 
 def _stop_message(model: Model, outcome: LoopOutcome) -> str:

@@ -185,15 +185,21 @@ def _direct_sum(W, A, phi, x, chunk_elements: int = 1 << 21) -> np.ndarray:
 
 
 def _uniform_step(x: np.ndarray) -> float | None:
-    """dx if x_j = x0 + j dx to rounding (≤ 16 ulp of max|x|), else None."""
-    if x.size < 16:
+    """dx if every row of x (1-D: x itself) is x_j = x_0 + j dx, one dx for all, to
+    rounding (≤ 16 ulp of the row's max |x|), else None."""
+    rows = np.atleast_2d(x)
+    m = rows.shape[1]
+    if m < 16:
         return None
-    dx = (x[-1] - x[0]) / (x.size - 1)
+    dx = (rows[0, -1] - rows[0, 0]) / (m - 1)
     if dx == 0 or not np.isfinite(dx):
         return None
-    ideal = x[0] + np.arange(x.size) * dx
-    tol = 16 * np.finfo(float).eps * max(abs(x[0]), abs(x[-1]))
-    return dx if np.max(np.abs(x - ideal)) <= tol else None
+    ramp = np.arange(m) * dx
+    for row in rows:
+        tol = 16 * np.finfo(float).eps * max(abs(row[0]), abs(row[-1]))
+        if not np.max(np.abs(row - (row[0] + ramp))) <= tol:
+            return None
+    return dx
 
 
 @functools.lru_cache(maxsize=8)
@@ -210,40 +216,50 @@ def _chirp_kernel(n: int, B: int, L: int, theta: float) -> np.ndarray:
 
 
 def _chirp_sum(W0, dW, A, phi, x0, dx, m) -> np.ndarray:
-    """Σk A_k cos(Ωk x_j + φk) on x_j = x0 + j dx, j < m, by Bluestein blocks.
+    """Σk A_k cos(Ωk x_j + φk) on x_j = x0 + j dx, j < m, by Bluestein blocks; ``x0``
+    may be an array of r grid starts (the same dx and m): then shape (r, m), all
+    grids in one batch of FFTs.
 
     With ck = A_k e^{iφk}, θ = ΔΩ dx and blocks starting at x_b = x0 + b B dx:
     Σk ck e^{iΩk x_j} = e^{iΩ0 x_b} e^{iΩ0 j' dx} Σk (ck e^{ikΔΩ x_b}) e^{iθ k j'}, and
     e^{iθkj'} = e^{iθk²/2} e^{iθj'²/2} e^{−iθ(j'−k)²/2} makes the inner sum an FFT
-    convolution. Blocks of B ≈ max(n, 2048) points keep the chirp phases θ k²/2
+    convolution. Blocks of B ≥ max(n, 2048) points keep the chirp phases θ k²/2
     small, so rounding stays near that of the direct sum. The block factors
     e^{ikΔΩ x_b} = e^{ikΔΩ x0} (e^{ikΔΩ B dx})^b are built by recurrence over the
     blocks and the output factors e^{iΩ0 x_b} e^{i(Ω0 dx j' + θ j'²/2)} split into a
     block part and a shared part: a few thousand complex exponentials per call
     instead of one per block and term and one per point. The chirp kernel is kept
-    for the next call of the same (n, B, L, θ) (the other wheels of a run).
+    for the next call of the same (n, B, L, θ).
     """
+    starts = np.atleast_1d(np.asarray(x0, dtype=float))
     n = A.size
-    B = min(m, max(n, 2048))
-    L = scipy.fft.next_fast_len(n + B - 1)
+    B = max(n, 2048)
+    L = 1 << (n + B - 2).bit_length()  # a power of two ≥ n + B − 1 (radix-4 FFTs:
+    B = L - n + 1  # 26 % faster a point than pocketfft's next_fast_len)
+    if m < B:
+        B = m
+        L = scipy.fft.next_fast_len(n + B - 1)
     theta = dW * dx
     kernel = _chirp_kernel(n, B, L, theta)
     k = np.arange(n, dtype=float)
     j = np.arange(B, dtype=float)
     n_blocks = -(-m // B)
-    a = np.zeros((n_blocks, L), dtype=complex)
-    a[0, :n] = A * np.exp(1j * phi) * np.exp(0.5j * theta * k * k) * np.exp(1j * (dW * x0) * k)
+    a = np.empty((starts.size, n_blocks, n), dtype=complex)
+    c = A * np.exp(1j * phi) * np.exp(0.5j * theta * k * k)
+    for g, start in enumerate(starts):
+        a[g, 0] = c * np.exp(1j * (dW * start) * k)
     step = np.exp(1j * (dW * B * dx) * k)
     for b in range(1, n_blocks):
-        np.multiply(a[b - 1, :n], step, out=a[b, :n])
-    y = scipy.fft.fft(a, axis=-1, overwrite_x=True)
+        np.multiply(a[:, b - 1], step, out=a[:, b])
+    y = scipy.fft.fft(a, n=L, axis=-1)  # zero-padded to L
     y *= kernel
-    y = scipy.fft.ifft(y, axis=-1, overwrite_x=True)[:, :B]
+    y = scipy.fft.ifft(y, axis=-1, overwrite_x=True)[:, :, :B]
     shared = np.exp(1j * (W0 * dx * j + 0.5 * theta * j * j))
-    block = np.exp(1j * W0 * (x0 + np.arange(n_blocks) * (B * dx)))
+    block = np.exp(1j * W0 * (starts[:, None] + np.arange(n_blocks) * (B * dx)))
     y *= shared
-    y *= block[:, None]
-    return y.real.ravel()[:m]
+    y *= block[:, :, None]
+    z = y.real.reshape(starts.size, n_blocks * B)[:, :m]
+    return z if np.ndim(x0) else z[0]
 
 
 def sample_random(irr: RandomIrregularity, x) -> np.ndarray:
@@ -254,9 +270,10 @@ def sample_random(irr: RandomIrregularity, x) -> np.ndarray:
     irr : RandomIrregularity
         Spectrum, band (m), number of frequencies and seed.
     x : array_like
-        Positions along the track, m, any shape. A uniform 1-D grid is evaluated
-        by FFT (≈ milliseconds for 30 000 points); any other set of positions by
-        the direct sum (cost n_frequencies × len(x)).
+        Positions along the track, m, any shape. A uniform 1-D grid, or a 2-D array
+        whose rows are uniform grids of one step (the wheels of a run), is evaluated
+        by FFT (≈ milliseconds for 30 000 points a row); any other set of positions
+        by the direct sum (cost n_frequencies × len(x)).
 
     Returns
     -------
@@ -269,12 +286,11 @@ def sample_random(irr: RandomIrregularity, x) -> np.ndarray:
     if not np.all(np.isfinite(flat)):
         raise ValueError("x must be finite positions in m")
     W, dW, A, phi = _amplitudes_phases(irr)
-    dx = _uniform_step(flat) if xa.ndim == 1 else None
-    if dx is None:
-        z = _direct_sum(W, A, phi, flat)
-    else:
-        z = _chirp_sum(W[0], dW, A, phi, flat[0], dx, flat.size)
-    return z.reshape(xa.shape)
+    if xa.ndim == 1 and (dx := _uniform_step(flat)) is not None:
+        return _chirp_sum(W[0], dW, A, phi, flat[0], dx, flat.size)
+    if xa.ndim == 2 and xa.shape[0] and (dx := _uniform_step(xa)) is not None:
+        return _chirp_sum(W[0], dW, A, phi, xa[:, 0], dx, xa.shape[1])
+    return _direct_sum(W, A, phi, flat).reshape(xa.shape)
 
 
 def evaluate(irr, x) -> np.ndarray:

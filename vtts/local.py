@@ -198,21 +198,21 @@ def _check_labels(d: pd.DataFrame, fasteners) -> list[str]:
     return fasteners
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True)
 def _toe_and_stress(dT: np.ndarray, delta0: float, sigma_unit: float, delta, stress):
     """δtoe = δ0 − d, σ = σ_unit · max(δtoe, 0) into ``delta``, ``stress``, and their
-    extremes. The caller allocates the two histories (numpy's allocator: inside a
-    compiled function they would cost a page fault every 4 kB, ≈ 2 ms a run).
+    extremes, for finite d. The caller allocates the two histories (numpy's allocator:
+    inside a compiled function they would cost a page fault every 4 kB, ≈ 2 ms a run).
 
     Parameters
     ----------
     dT : ndarray, shape (m, n)
-        Clip displacements, m, one row per clip (m clips, n instants).
+        Clip displacements, m, one row per clip (m clips, n instants), all finite
+        (this kernel is compiled with fast-math, which assumes so).
     delta0 : float
         δ0 = F_clamp / k_toe, m.
     sigma_unit : float
         Hot-spot von Mises stress per metre of toe deflection, Pa/m.
-
     delta, stress : ndarray, shape (m, n)
         Written: δtoe (m) and σ (Pa), one row per clip.
 
@@ -224,58 +224,27 @@ def _toe_and_stress(dT: np.ndarray, delta0: float, sigma_unit: float, delta, str
         First instant of max σ, –.
     lifted : ndarray of int, shape (m,)
         Instants with δtoe ≤ 0 (toe lifted off), –.
-    bad : int
-        i m + j of the first non-finite d (earliest instant i, then clip j), −1 if none;
-        nothing is computed then.
     """
     m, n = dT.shape
-    first = n
-    bad = -1
-    for j in range(m):  # before the fast-math kernels, which assume finite values
-        row = dT[j]
-        for i in range(first):
-            if not np.isfinite(row[i]):
-                first, bad = i, i * m + j
-                break
-    if bad >= 0:
-        return np.zeros((4, m)), np.zeros(m, np.int64), np.zeros(m, np.int64), bad
-    _toe_histories(dT, delta0, sigma_unit, delta, stress)
-    ext, i_max, lifted = _history_extremes(delta, stress)
-    return ext, i_max, lifted, -1
-
-
-@njit(cache=True, fastmath=True)
-def _toe_histories(dT, delta0, sigma_unit, delta, stress):
-    """δtoe = δ0 − d and σ = σ_unit · max(δtoe, 0), row by row (finite d)."""
-    m, n = dT.shape
-    for j in range(m):
-        x, t_row, s_row = dT[j], delta[j], stress[j]
-        for i in range(n):
-            t = delta0 - x[i]
-            t_row[i] = t
-            s_row[i] = (0.0 if t < 0.0 else t) * sigma_unit  # the toe is a one-sided contact
-
-
-@njit(cache=True, fastmath=True)
-def _history_extremes(delta, stress):
-    """Per row: max σ, min σ, max δ, min δ; the first instant of max σ; the number of
-    instants with δ ≤ 0 (finite values)."""
-    m, n = delta.shape
     ext = np.empty((4, m))
     i_max = np.zeros(m, np.int64)
     lifted = np.zeros(m, np.int64)
     for j in range(m):
-        s, t = stress[j], delta[j]
+        x, t_row, s_row = dT[j], delta[j], stress[j]
         s_max, s_min, t_max, t_min, n_lift = -np.inf, np.inf, -np.inf, np.inf, 0
         for i in range(n):
-            s_max = max(s_max, s[i])
-            s_min = min(s_min, s[i])
-            t_max = max(t_max, t[i])
-            t_min = min(t_min, t[i])
-            n_lift += 1 if t[i] <= 0.0 else 0
+            t = delta0 - x[i]
+            s = (0.0 if t < 0.0 else t) * sigma_unit  # the toe is a one-sided contact
+            t_row[i] = t
+            s_row[i] = s
+            s_max = s if s > s_max else s_max
+            s_min = s if s < s_min else s_min
+            t_max = t if t > t_max else t_max
+            t_min = t if t < t_min else t_min
+            n_lift += t <= 0.0
         ext[0, j], ext[1, j], ext[2, j], ext[3, j], lifted[j] = s_max, s_min, t_max, t_min, n_lift
-        for i in range(n):
-            if s[i] == s_max:
+        for i in range(n):  # the first instant of the maximum
+            if s_row[i] == s_max:
                 i_max[j] = i
                 break
     return ext, i_max, lifted
@@ -322,17 +291,17 @@ def run_local(
 
     cols = d_all.columns if labels == list(d_all.columns) else pd.Index(labels)
     d = (d_all if cols is d_all.columns else d_all[labels]).to_numpy(dtype=float)
-    # one row per clip: a view of a GlobalResult's frame (its columns are contiguous)
-    delta, stress = np.empty((d.shape[1], d.shape[0])), np.empty((d.shape[1], d.shape[0]))
-    ext, i_max, lifted, bad = _toe_and_stress(
-        np.ascontiguousarray(d.T), clip.clamping_force / k, hot.von_mises_unit, delta, stress
-    )
-    if bad >= 0:
-        i, j = divmod(bad, d.shape[1])
+    if not np.isfinite(d).all():
+        i, j = np.argwhere(~np.isfinite(d))[0]  # the first in time, then in column order
         raise ValueError(
             f"clip_displacement of {cols[j]} is {d[i, j]!r} at t = {d_all.index[i]!r} s: "
             "clip displacements must be finite, in m"
         )
+    # one row per clip: a view of a GlobalResult's frame (its columns are contiguous)
+    delta, stress = np.empty((d.shape[1], d.shape[0])), np.empty((d.shape[1], d.shape[0]))
+    ext, i_max, lifted = _toe_and_stress(
+        np.ascontiguousarray(d.T), clip.clamping_force / k, hot.von_mises_unit, delta, stress
+    )
     if clip.dynamics == "modal":  # issue 15: the clip's inertia (vtts.local_modal)
         # imported here: its scipy.signal and scipy.interpolate would add ≈ 0.8 s to the
         # start of every process, and the default (quasi-static) model never needs them

@@ -34,8 +34,9 @@ def clip_lives(scenario: Scenario, stress: pd.DataFrame) -> pd.DataFrame:
     curve = PSNCurve.from_fatigue(scenario.fatigue)
     Sb = scenario.material.ultimate_strength
     rows = {}
-    for label in stress.columns:
-        h = stress[label].to_numpy()
+    values = stress.to_numpy(dtype=float)  # a view: the local model's rows, one per clip
+    for j, label in enumerate(stress.columns):
+        h = values[:, j]
         smax, smin = float(h.max()), float(h.min())
         paper = paper_rule_life(smax, smin, Sb, curve, scenario.traffic)
         rf = rainflow_life(h, Sb, curve, scenario.traffic, table=False)

@@ -1,32 +1,35 @@
 """The compiled time loop: Zhai's explicit scheme over the coupled vehicle–track model.
 
 Free of I/O and of allocation per step. One step costs two discrete sine
-transforms of length N (:mod:`vtts.rail_transform`) and O(N + NM + slabs) work
-besides, in contiguous loops the compiler vectorises, fused so that each array is
-read once per step:
+transforms of length N (rocket-fft's low-level pocketfft, into preallocated
+arrays with their scale folded in) and O(N + NM + slabs) work besides, in
+contiguous loops the compiler vectorises, fused so that each array is read once
+per step:
 
 - **Rail at the fasteners by the scheme itself.** Zhai's update is linear, so the
   rail displacement and velocity at the fasteners, zr = Φ q and vr = Φ q̇, obey the
   same update as q and q̇ with the rail accelerations at the fasteners, ar = Φ q̈:
   one DST-III of q̈ per step (instead of one of q and one of q̇), and the
-  generalised fastener forces Φᵀ F one DST-II. zr and vr start from Φ q, Φ q̇.
+  generalised fastener forces Φᵀ F one DST-II. zr and vr start from Φ q, Φ q̇; q̈
+  is written straight into the DST-III's input.
+- **Slab under the fasteners by the scheme too**: zb = X T, vb = X Ṫ step with
+  ab = X T̈ (one product instead of two). Each slab's modal accelerations are one
+  product T̈ = A u, u = [F on the slab, T, Ṫ], A = [X | −K − Ms Ω² | −C − Ms c] / Ms
+  (≈ 80 terms per mode instead of three short products), six modes per pass.
 - **Mode shapes at the wheels** by the three-term recurrence
   sin((k+2)θ) = 2 cos 2θ sin kθ − sin((k−2)θ) on the odd and the even modes (eight
   independent chains for the four wheels: half the dependency chain of the step-θ
   recurrence), one multiply-add per mode, its sum Σ Yk(xw) qk taken in the same
-  pass. The rounding error grows like k ε / |sin 2θ|: ≤ 8.9e-13 of A over the
-  wheels' range (≥ 20 m from the rail ends) at NM = 250, worst at mid-rail
-  (step-θ recurrence: 8.6e-14; 0.2 µs per step slower).
-- **Fasteners in running order**, slab by slab in contiguous ranges (each slab's
-  mode shapes stay in the first-level cache from Zb to Σ Fi Xn(xi)), with the
-  extremes and the guard's sums taken in the same pass.
-- **Each state block updated where its acceleration is made** (rail modes, rail
-  at the fasteners, slabs, vehicle), not in separate passes.
+  pass, stored by wheel (each wheel's Yk contiguous for the rail-mode pass). The
+  rounding error grows like k ε / |sin 2θ|: ≤ 8.9e-13 of A over the wheels' range
+  (≥ 20 m from the rail ends) at NM = 250, worst at mid-rail.
+- **Fasteners in running order**, slab by slab in contiguous ranges, with the
+  extremes and the guard's sums taken in the same pass; histories recorded by
+  fastener (each recorded fastener's history contiguous).
 
 One compiled function, :func:`_run`, its sections marked ``# ---- <stage>`` in the
-order the forces flow; ``benchmarks/bench_loop_stages.py`` times each by ablation.
-The DSTs are two of rocket-fft's (pocketfft) per step, their post-processing fused
-into the loops that read them.
+order the forces flow; ``benchmarks/bench_loop_stages.py`` times each with the
+processor's cycle counter.
 
 **Period-2 guard.** An explicit scheme that has lost stability shows a mode at
 the Nyquist frequency (the state alternates sign step to step); nonlinear contact
@@ -348,13 +351,12 @@ def _run(c, x, s, r, w):
                 r.d[m, row] = d[i]
                 r.zb[m, row] = zb[i]
                 r.zr[m, row] = d[i] + zb[i]
-        # ---- rail modes: q̈k = −ωk² qk − 2ζωk q̇k − Σ Fi Yk(xi) + Σ Pj Yk(xwj)
-        # −Σi Fi Yk(xi) by a DST-II, yF_k = 2 Σi Fi sin(π(k+1)(2i+1)/2N); modes above N
-        # take the values of their alias 2N − k
-        dst(F, yF, axes, 2, h_neg, False, 1)  # into yF, scaled by h_neg
-        # q̈k goes straight into the DST-III's input (work; modes above N onto their
-        # alias, its entries from NM on stay 0), and q, q̇ move on to t + Δt (Zhai, spec
-        # §1.5) in the same pass
+        # ---- generalised fastener forces: −Σi Fi Yk(xi) by a DST-II (into yF, scaled),
+        # yF_k = 2 Σi Fi sin(π(k+1)(2i+1)/2N); modes above N take their alias 2N − k
+        dst(F, yF, axes, 2, h_neg, False, 1)
+        # ---- rail modes: q̈k = −ωk² qk − 2ζωk q̇k − Σ Fi Yk(xi) + Σ Pj Yk(xwj), straight
+        # into the DST-III's input (work; modes above N onto their alias, its entries from
+        # NM on stay 0), and q, q̇ move on to t + Δt (Zhai, spec §1.5) in the same pass
         P0, P1, P2, P3 = P[0], P[1], P[2], P[3]
         for k in range(min(NM, N)):
             gk = yF[k] + (P0 * Sw0[k] + P1 * Sw1[k] + P2 * Sw2[k] + P3 * Sw3[k])
@@ -370,16 +372,18 @@ def _run(c, x, s, r, w):
             q[k] += qd[k] * dt + zx * a_k - zx0 * qa0[k]
             qd[k] += zv * a_k - zv0 * qa0[k]
             qa0[k] = a_k
-        # ar = Φ q̈ by the DST-III, and in the same pass zr, vr move on to t + Δt (Zhai)
-        dst(work, ya, axes, 3, h_pos, False, 1)  # ya_i = h_pos ((−1)^i x_(N−1) + 2 Σk x_k sin(…))
+        # ---- rail at the fasteners: ar = Φ q̈ by a DST-III (into ya, scaled),
+        # ya_i = h_pos ((−1)^i x_(N−1) + 2 Σk x_k sin(…))
+        dst(work, ya, axes, 3, h_pos, False, 1)
+        # ---- the rail at the fasteners moves on to t + Δt: zr, vr by Zhai from ar
         last = h_pos * work[N - 1]
         for i in range(N):
             a_i = ya[i] + (last if i % 2 == 0 else -last)
             zr[i] += vr[i] * dt + zx * a_i - zx0 * ar0[i]
             vr[i] += zv * a_i - zv0 * ar0[i]
             ar0[i] = a_i
-        # ---- slabs: Ms (T̈ + Ω² T) = Σ Fi X(xi) − Σ (ks Zs + cs Żs) X(xj); the isolator
-        # matrices are symmetric (ks Xᵀ X): their products run by rows, no reduction
+        # ---- slabs (spec §1.4): T̈ = A u per slab, u = [F(lo:hi), T, Ṫ] (see
+        # _slab_matrices), and the slab under its fasteners ab = X T̈
         for sl in range(n_slabs):
             lo, hi, b = max(c.slab_lo[sl], 0), c.slab_hi[sl], max(sl * ns2, 0)
             nf = hi - lo
@@ -391,7 +395,7 @@ def _run(c, x, s, r, w):
             _rows_dot(A_slab[sl], u_slab, nf + 2 * ns2, Ta[b : b + ns2])
             # the slab under its fasteners, ab = X T̈ = Ms (X / Ms) T̈
             _cols_axpy(A_slab[sl], Ta[b : b + ns2], c.Ms_inv[sl] ** -1, nf, ab[lo:hi])
-        # T, Ṫ and zb, żb move on to t + Δt (Zhai); ab = 0 off the slabs
+        # ---- the slabs move on to t + Δt: T, Ṫ and zb, żb by Zhai (ab = 0 off the slabs)
         for m in range(nsd):
             a_m = Ta[m]
             T[m] += Td[m] * dt + zx * a_m - zx0 * Ta0[m]

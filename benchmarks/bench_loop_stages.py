@@ -1,24 +1,19 @@
 """Per-stage cost of one time step of the compiled loop (paper case), µs per step.
 
-Ablation: for each section of the loop (the ``# ---- name`` blocks of
-:func:`vtts.timeloop._run`), a copy of :mod:`vtts.timeloop` with that section
-switched off (its body under ``if step < 0:``) is written to a temporary
-directory, imported and compiled there, and the paper case's loop is timed with
-it in place of the real one, in this process. A stage's cost is the time of the
-reference copy minus the time without the stage (what the compiler overlaps
-between stages is shared out, so the costs need not add up to the whole). In
-every copy, the reference too, the period-2 guard and the finiteness check are
-off: a loop missing a stage drifts away from physics and must not be stopped.
-The contact stays Hertzian with the paper's irregularity (the loop's constant-force
-mode runs at 11 µs per step instead of 6, most likely on subnormal numbers in the
-far field at rest, so it would mislead). Nothing in the repository is modified.
+Instrumentation by the processor's time-stamp counter: a copy of
+:mod:`vtts.timeloop` is written to a temporary directory with a read of the
+counter (LLVM's ``readcyclecounter``, ≈ 10 ns) at the top of the step and before
+each ``# ---- <stage>`` mark of :func:`vtts.timeloop._run`, each difference added
+to that stage's total; the copy is imported and compiled there (its own numba
+cache) and runs the paper case in place of the real loop, in this process. The
+stages then add up to the instrumented step; the plain loop is timed alternately
+with it, so the instrumentation's own cost is printed too. The counter runs at a
+constant rate, calibrated against ``time.perf_counter``. The compiler may move
+work across a counter read (it is not a barrier), so a stage's figure is good to
+a few tens of ns. Nothing in the repository is modified.
 
-Caveat (measured 2026-12-15 on the project's 2-core VM): two copies of the *same*
-loop compiled apart ran at 6.0 and 10.8 µs per step, so on that machine the
-differences are not reliable; use it where a copy times like the original.
-
-Run: ``taskset -c 1 .venv/bin/python benchmarks/bench_loop_stages.py [--repeats 9]``
-(about 15 s of compilation per section; pin one core for the "one core" figure).
+Run: ``taskset -c 1 .venv/bin/python benchmarks/bench_loop_stages.py [--repeats 15]``
+(≈ 20 s of compilation; pin one core for the "one core" figure).
 """
 
 from __future__ import annotations
@@ -27,105 +22,144 @@ import argparse
 import importlib.util
 import inspect
 import os
+import statistics
 import sys
 import tempfile
+import time
 from pathlib import Path
+
+import numpy as np
 
 import vtts
 import vtts.global_model as gm
 import vtts.timeloop as tl
 from vtts.model import build_model
 
-MARK = "# ---- "
-SKIP = ("unpack", "period-2 guard")  # kept: the bundles' unpacking; off everywhere: the guard
-CHECKS = (  # the guard and the finiteness check, switched off in every copy
-    ("        if hertz and (step + 1) % c.guard_window == 0:", "        if step < 0:"),
-    ("        if step % 64 == 0 or step == n_steps:", "        if step < 0:"),
-)
+MARK = "        # ---- "  # a stage of the step (inside the loop over steps)
+LOOP = "    for step in range(n_steps + 1):"
+CHECK = "        if step % 64 == 0 or step == n_steps:"
+END = "    return 0, n_steps, -1"
+
+COUNTER = """
+from llvmlite import ir as _ir
+from numba import types as _nbt
+from numba.core import cgutils as _cg
+from numba.extending import intrinsic as _intrinsic
 
 
-def sections(src: str) -> list[tuple[str, int, int]]:
-    """(name, first body line, end line) of each ``# ---- `` section of ``_run``."""
+@_intrinsic
+def _rdtsc(typingctx):
+    def codegen(context, builder, signature, args):
+        fnty = _ir.FunctionType(_ir.IntType(64), [])
+        fn = _cg.get_or_insert_function(builder.module, fnty, "llvm.readcyclecounter")
+        return builder.call(fn, [])
+
+    return _nbt.int64(), codegen
+
+
+@njit
+def _ticks():
+    return _rdtsc()
+
+
+STAGE_TICKS = np.zeros(64, dtype=np.int64)
+"""
+
+
+def instrumented(src: str) -> tuple[str, list[str]]:
+    """The loop's source with counter reads at its stage marks, and the stage names."""
     lines = src.split("\n")
     start = next(i for i, line in enumerate(lines) if line.startswith("def _run("))
-    end = next(i for i, line in enumerate(lines) if i > start and line.startswith("    return 0"))
-    marks = [
-        i
-        for i in range(start, end)
-        if lines[i].strip().startswith(MARK) and not any(s in lines[i] for s in SKIP)
-    ]
-    out = []
-    for a, b in zip(marks, [*marks[1:], end], strict=True):
-        name = lines[a].strip()[len(MARK) :].split(":")[0].split("(")[0].strip()
-        out.append((name, a + 1, b))
-    return out
+    out, names = [], []
+
+    def tick():
+        out.append(f"        _t = _rdtsc(); _acc[{len(names) - 1}] += _t - _t0; _t0 = _t")
+
+    for i, line in enumerate(lines):
+        if i > start and line.startswith(MARK):
+            tick()
+            names.append(line[len(MARK) :].split(":")[0].split("(")[0].strip())
+        elif i > start and line == CHECK:
+            tick()
+            names.append("finiteness check")
+        elif i > start and line == END:
+            tick()
+        out.append(line)
+        if i > start and line == LOOP:
+            out.append("        _t0 = _rdtsc()")
+            names.append("step set-up (Zhai's weights)")
+    text = "\n".join(out)
+    text = text.replace("def _run(c, x, s, r, w):", "def _run(c, x, s, r, w, _acc):")
+    text = text.replace("_run(c, x, s, r, w)\n", "_run(c, x, s, r, w, STAGE_TICKS)\n")
+    anchor = "from vtts.rail_transform import modal_to_fasteners\n"
+    if text.count(anchor) != 1 or "STAGE_TICKS)" not in text or len(names) < 3:
+        raise SystemExit("bench_loop_stages: vtts/timeloop.py no longer has the expected layout")
+    return text.replace(anchor, anchor + COUNTER), names
 
 
-def without(src: str, first: int, end: int, indent_of: int) -> str:
-    """``src`` with lines first … end − 1 under ``if step < 0:``."""
-    lines = src.split("\n")
-    pad = " " * (len(lines[indent_of]) - len(lines[indent_of].lstrip()))
-    body = ["    " + line if line.strip() else line for line in lines[first:end]]
-    return "\n".join([*lines[:first], pad + "if step < 0:", *body, *lines[end:]])
+def load(path: Path):
+    spec = importlib.util.spec_from_file_location("timeloop_stages", path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["timeloop_stages"] = module
+    spec.loader.exec_module(module)
+    return module
 
 
-def load_variant(path: Path, name: str):
-    spec = importlib.util.spec_from_file_location(name, path)
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[name] = mod
-    spec.loader.exec_module(mod)
-    return mod
-
-
-def loop_us(model, run_loop, repeats: int) -> float:
-    """Fastest loop time per step of ``model`` with ``run_loop`` in place, µs.
-
-    The minimum over repeats, not the median: on a shared VM the same run swings
-    between two speeds (6.2 and 9 µs per step measured back to back), which makes
-    differences of medians meaningless; the minimum is the run undisturbed."""
+def run_with(run_loop, model):
     gm.run_loop = run_loop
     try:
-        gm.simulate_model(model)  # compile
-        return min(
-            gm.simulate_model(model).timings["loop_s"] / model.n_steps * 1e6 for _ in range(repeats)
-        )
+        return gm.simulate_model(model)
     finally:
         gm.run_loop = tl.run_loop
 
 
+def tick_rate(module) -> float:
+    """Counter ticks per second, against time.perf_counter over 0.3 s."""
+    module._ticks()
+    a, t0 = module._ticks(), time.perf_counter()
+    time.sleep(0.3)
+    b, t1 = module._ticks(), time.perf_counter()
+    return (b - a) / (t1 - t0)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=9)
+    ap.add_argument("--repeats", type=int, default=15)
     args = ap.parse_args()
-    src = inspect.getsource(tl)
-    for line, off in CHECKS:
-        assert line in src, f"the loop no longer has {line.strip()!r}: update CHECKS"
-        src = src.replace(line, off)
-    model = build_model(vtts.Scenario())
-    load = os.getloadavg()[0]
-    full = loop_us(model, tl.run_loop, args.repeats)
-    rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        os.environ["NUMBA_CACHE_DIR"] = tmp  # the copies never touch the real cache files
-        path = Path(tmp) / "timeloop_reference.py"
+        os.environ["NUMBA_CACHE_DIR"] = tmp  # the copy compiles into its own cache
+        src, names = instrumented(inspect.getsource(tl))
+        path = Path(tmp) / "timeloop_stages.py"
         path.write_text(src)
-        reference = load_variant(path, "timeloop_reference").run_loop
-        for k, (name, first, end) in enumerate(sections(src)):
-            path = Path(tmp) / f"timeloop_without_{k}.py"
-            path.write_text(without(src, first, end, first - 1))
-            variant = load_variant(path, f"timeloop_without_{k}")
-            t = loop_us(model, variant.run_loop, args.repeats)
-            ref = loop_us(model, reference, args.repeats)  # the reference again, beside it
-            rows.append((name, ref - t, ref))
+        module = load(path)
+        model = build_model(vtts.Scenario())
+        n = model.n_steps + 1
+        run_with(module.run_loop, model)  # compile both
+        run_with(tl.run_loop, model)
+        rate = tick_rate(module)
+        per_stage, inst, plain = [], [], []
+        for _ in range(args.repeats):
+            module.STAGE_TICKS[:] = 0
+            inst.append(run_with(module.run_loop, model).timings["loop_s"])
+            per_stage.append(module.STAGE_TICKS[: len(names)] / rate / n * 1e6)
+            plain.append(run_with(tl.run_loop, model).timings["loop_s"])
+    per_stage = np.array(per_stage)
+    med, low = np.median(per_stage, axis=0), per_stage.min(axis=0)
+    total = per_stage.sum(axis=1)
     print(
-        f"loop stages, paper case ({model.n_steps} steps, NM = {model.n_modes}, "
-        f"N = {model.layout.n_fasteners}), fastest of {args.repeats}, load average {load:.2f} "
-        f"before, {os.getloadavg()[0]:.2f} after"
+        f"loop stages, paper case ({n - 1} steps, NM = {model.n_modes}, "
+        f"N = {model.layout.n_fasteners}), {args.repeats} alternating runs, "
+        f"load average {os.getloadavg()[0]:.2f}; counter {rate / 1e9:.2f} GHz"
     )
-    print(f"  the loop as it is: {full:.2f} µs per step")
-    for name, cost, ref in rows:
-        print(f"  {name:58s} {cost:5.2f} µs  ({100 * cost / ref:4.1f} %)")
-    print(f"  sum of the stages: {sum(c for _, c, _ in rows):.2f} µs")
+    print(
+        f"  plain loop: {1e6 * statistics.median(plain) / n:.2f} µs per step "
+        f"(fastest {1e6 * min(plain) / n:.2f}); instrumented: "
+        f"{1e6 * statistics.median(inst) / n:.2f} (its {len(names)} counter reads included)"
+    )
+    print(f"  {'stage':58s} {'median':>8s} {'fastest':>8s}  share")
+    for name, m, lo in zip(names, med, low, strict=True):
+        print(f"  {name[:58]:58s} {m:6.3f} µs {lo:6.3f} µs  {100 * m / med.sum():4.1f} %")
+    print(f"  {'sum of the stages':58s} {statistics.median(total):6.3f} µs {total.min():6.3f} µs")
 
 
 if __name__ == "__main__":

@@ -58,7 +58,9 @@ def test_paper_case_is_within_the_budget():
 
 
 @pytest.mark.parametrize("decimation", [1, 1000])
-@pytest.mark.parametrize("base", [SHORT, Scenario()], ids=["90 m", "150 m"])
+@pytest.mark.parametrize(
+    "base", [SHORT, Scenario(), Scenario(speed_kmh=60.0)], ids=["90 m", "150 m", "150 m slow"]
+)
 def test_estimate_bounds_the_measured_peak(base, decimation):
     """The estimate is at least the measured peak of the run and at most 1.5 times it
     (the limit guards against runs orders of magnitude too big; 1.5 moves it by as much)."""

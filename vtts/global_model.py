@@ -28,7 +28,8 @@ def _irregularity_under_wheels(model: Model) -> np.ndarray:
     """Z0 at each wheel at every step, shape (n_steps + 1, 4), m."""
     steps = np.arange(model.n_steps + 1)
     s = model.wheel_positions(steps)
-    z = irregularity_at(model.scenario.irregularity, model.to_track(s.T))  # a row per wheel
+    # a row per wheel (views of the (n_steps + 1, 4) arrays; random Z0 comes back as one)
+    z = irregularity_at(model.scenario.irregularity, model.to_track(s).T)
     return np.ascontiguousarray(z.T)
 
 

@@ -244,21 +244,22 @@ def _chirp_sum(W0, dW, A, phi, x0, dx, m) -> np.ndarray:
     k = np.arange(n, dtype=float)
     j = np.arange(B, dtype=float)
     n_blocks = -(-m // B)
-    a = np.empty((starts.size, n_blocks, n), dtype=complex)
     c = A * np.exp(1j * phi) * np.exp(0.5j * theta * k * k)
-    for g, start in enumerate(starts):
-        a[g, 0] = c * np.exp(1j * (dW * start) * k)
     step = np.exp(1j * (dW * B * dx) * k)
-    for b in range(1, n_blocks):
-        np.multiply(a[:, b - 1], step, out=a[:, b])
-    y = scipy.fft.fft(a, n=L, axis=-1)  # zero-padded to L
-    y *= kernel
-    y = scipy.fft.ifft(y, axis=-1, overwrite_x=True)[:, :, :B]
     shared = np.exp(1j * (W0 * dx * j + 0.5 * theta * j * j))
-    block = np.exp(1j * W0 * (starts[:, None] + np.arange(n_blocks) * (B * dx)))
-    y *= shared
-    y *= block[:, :, None]
-    z = y.real.reshape(starts.size, n_blocks * B)[:, :m]
+    z = np.empty((m, starts.size))  # returned as z.T: a row per grid, (m, r) in memory
+    a = np.empty((n_blocks, n), dtype=complex)
+    for g, start in enumerate(starts):  # one grid at a time: its FFTs' memory only
+        a[0] = c * np.exp(1j * (dW * start) * k)
+        for b in range(1, n_blocks):
+            np.multiply(a[b - 1], step, out=a[b])
+        y = scipy.fft.fft(a, n=L, axis=-1)  # zero-padded to L
+        y *= kernel
+        y = scipy.fft.ifft(y, axis=-1, overwrite_x=True)[:, :B]
+        y *= shared
+        y *= np.exp(1j * W0 * (start + np.arange(n_blocks) * (B * dx)))[:, None]
+        z[:, g] = y.real.ravel()[:m]
+    z = z.T
     return z if np.ndim(x0) else z[0]
 
 
@@ -282,15 +283,14 @@ def sample_random(irr: RandomIrregularity, x) -> np.ndarray:
     """
     _check(irr)
     xa = np.asarray(x, dtype=float)
-    flat = xa.ravel()
-    if not np.all(np.isfinite(flat)):
+    if not np.all(np.isfinite(xa)):
         raise ValueError("x must be finite positions in m")
     W, dW, A, phi = _amplitudes_phases(irr)
-    if xa.ndim == 1 and (dx := _uniform_step(flat)) is not None:
-        return _chirp_sum(W[0], dW, A, phi, flat[0], dx, flat.size)
+    if xa.ndim == 1 and (dx := _uniform_step(xa)) is not None:
+        return _chirp_sum(W[0], dW, A, phi, xa[0], dx, xa.size)
     if xa.ndim == 2 and xa.shape[0] and (dx := _uniform_step(xa)) is not None:
         return _chirp_sum(W[0], dW, A, phi, xa[:, 0], dx, xa.shape[1])
-    return _direct_sum(W, A, phi, flat).reshape(xa.shape)
+    return _direct_sum(W, A, phi, xa.ravel()).reshape(xa.shape)
 
 
 def evaluate(irr, x) -> np.ndarray:

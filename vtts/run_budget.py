@@ -37,11 +37,12 @@ __all__ = [
     "check_budget",
 ]
 
-# Peak memory of the dynamic stage, B: per time step (105 B measured, rounded up)
-# and fixed (irregularity work, 0.57 MB measured); 90 m and 150 m tracks at
-# decimation 1000 (tests/test_run_budget.py).
-EXCITATION_BYTES_PER_STEP = 112
-EXCITATION_FIXED_BYTES = 600_000
+# Peak memory of the dynamic stage, B: per time step (≈ 150 B measured: the wheel
+# positions and Z0 under the four wheels, 32 B each, and one wheel's chirp FFTs at a
+# time) and fixed (0.22 MB measured), both rounded up; 90 m and 150 m tracks at
+# 120 km/h and the 150 m track at 60 km/h, decimation 1000 (tests/test_run_budget.py).
+EXCITATION_BYTES_PER_STEP = 155
+EXCITATION_FIXED_BYTES = 400_000
 
 # Peak memory of the static stage per entry of an n_state × n_state matrix, B:
 # six float64 matrices (5.1–5.3 measured).

@@ -351,7 +351,7 @@ def _run(c, x, s, r, w):
                 r.d[m, row] = d[i]
                 r.zb[m, row] = zb[i]
                 r.zr[m, row] = d[i] + zb[i]
-        # ---- DST-II, the generalised fastener forces −Σi Fi Yk(xi) (into yF, scaled):
+        # ---- DST-II of the fastener forces: −Σi Fi Yk(xi) into yF, scaled;
         # yF_k = 2 Σi Fi sin(π(k+1)(2i+1)/2N); modes above N take their alias 2N − k
         dst(F, yF, axes, 2, h_neg, False, 1)
         # ---- rail modes: q̈k = −ωk² qk − 2ζωk q̇k − Σ Fi Yk(xi) + Σ Pj Yk(xwj), straight
@@ -372,7 +372,7 @@ def _run(c, x, s, r, w):
             q[k] += qd[k] * dt + zx * a_k - zx0 * qa0[k]
             qd[k] += zv * a_k - zv0 * qa0[k]
             qa0[k] = a_k
-        # ---- DST-III, the rail accelerations at the fasteners ar = Φ q̈ (into ya, scaled):
+        # ---- DST-III of the rail accelerations: ar = Φ q̈ at the fasteners into ya, scaled;
         # ya_i = h_pos ((−1)^i x_(N−1) + 2 Σk x_k sin(…))
         dst(work, ya, axes, 3, h_pos, False, 1)
         # ---- the rail at the fasteners moves on to t + Δt: zr, vr by Zhai from ar

@@ -72,7 +72,7 @@ def test_estimate_bounds_the_measured_peak(base, decimation):
 
 
 def test_limit_from_the_environment(monkeypatch):
-    monkeypatch.setenv("VTTS_MAX_RUN_GIB", "0.01")  # 10.7 MB: the paper case needs 26
+    monkeypatch.setenv("VTTS_MAX_RUN_GIB", "0.01")  # 10.7 MB: the paper case needs 27
     with pytest.raises(ScenarioError, match="raise output.decimation"):
         build_model(Scenario())
     build_model(Scenario().replace(**{"output.decimation": 100}))  # histories 100× smaller

@@ -19,19 +19,17 @@ Run: ``taskset -c 1 .venv/bin/python benchmarks/bench_loop_stages.py [--repeats 
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import inspect
 import os
 import statistics
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+from bench_loop_ab import load_other, run_with  # this folder: run as a script
 
 import vtts
-import vtts.global_model as gm
 import vtts.timeloop as tl
 from vtts.model import build_model
 
@@ -97,22 +95,6 @@ def instrumented(src: str) -> tuple[str, list[str]]:
     return text.replace(anchor, anchor + COUNTER), names
 
 
-def load(path: Path):
-    spec = importlib.util.spec_from_file_location("timeloop_stages", path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["timeloop_stages"] = module
-    spec.loader.exec_module(module)
-    return module
-
-
-def run_with(run_loop, model):
-    gm.run_loop = run_loop
-    try:
-        return gm.simulate_model(model)
-    finally:
-        gm.run_loop = tl.run_loop
-
-
 def tick_rate(module) -> float:
     """Counter ticks per second, against time.perf_counter over 0.3 s."""
     module._ticks()
@@ -131,7 +113,7 @@ def main() -> None:
         src, names = instrumented(inspect.getsource(tl))
         path = Path(tmp) / "timeloop_stages.py"
         path.write_text(src)
-        module = load(path)
+        module = load_other(str(path))
         model = build_model(vtts.Scenario())
         n = model.n_steps + 1
         run_with(module.run_loop, model)  # compile both

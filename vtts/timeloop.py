@@ -318,17 +318,12 @@ def _run(c, x, s, r, w):
         # seat adds the clips, or once the pad separates holds by the clips alone
         for i in range(N):
             di = zr[i] - zb[i]
+            Fi = kf[i] * di + cf[i] * (vr[i] - vb[i])
+            if preloaded:  # pad separated: clips only; else pad + clips in parallel
+                Fi = -Pc + k2 * di if kf[i] * di < -Pc else Fi + k2 * di
             d[i] = di
-            F[i] = kf[i] * di + cf[i] * (vr[i] - vb[i])
-        if preloaded:
-            for i in range(N):
-                if kf[i] * d[i] < -Pc:
-                    F[i] = -Pc + k2 * d[i]  # pad separated: clips only
-                else:
-                    F[i] += k2 * d[i]  # pad + clips in parallel
-        # extremes at every fastener, the guard's sums
-        for i in range(N):
-            Fi, di = F[i], d[i]
+            F[i] = Fi
+            # extremes at every fastener, the guard's sums
             Fmax[i] = Fi if Fi > Fmax[i] else Fmax[i]
             Fmin[i] = Fi if Fi < Fmin[i] else Fmin[i]
             dmax[i] = di if di > dmax[i] else dmax[i]

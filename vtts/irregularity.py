@@ -217,8 +217,8 @@ def _chirp_kernel(n: int, B: int, L: int, theta: float) -> np.ndarray:
 
 def _chirp_sum(W0, dW, A, phi, x0, dx, m) -> np.ndarray:
     """Σk A_k cos(Ωk x_j + φk) on x_j = x0 + j dx, j < m, by Bluestein blocks; ``x0``
-    may be an array of r grid starts (the same dx and m): then shape (r, m), all
-    grids in one batch of FFTs.
+    may be an array of r grid starts (the same dx and m): then shape (r, m), the
+    grids sharing the chirp kernel and the phase factors, one grid's FFTs at a time.
 
     With ck = A_k e^{iφk}, θ = ΔΩ dx and blocks starting at x_b = x0 + b B dx:
     Σk ck e^{iΩk x_j} = e^{iΩ0 x_b} e^{iΩ0 j' dx} Σk (ck e^{ikΔΩ x_b}) e^{iθ k j'}, and

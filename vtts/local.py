@@ -198,17 +198,18 @@ def _check_labels(d: pd.DataFrame, fasteners) -> list[str]:
     return fasteners
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True, fastmath={"nnan", "nsz", "reassoc", "contract"})  # finite d: no NaN
 def _toe_and_stress(dT: np.ndarray, delta0: float, sigma_unit: float, delta, stress):
     """δtoe = δ0 − d, σ = σ_unit · max(δtoe, 0) into ``delta``, ``stress``, and their
-    extremes, for finite d. The caller allocates the two histories (numpy's allocator:
-    inside a compiled function they would cost a page fault every 4 kB, ≈ 2 ms a run).
+    extremes, for finite d. The caller allocates the two histories (allocated inside
+    the compiled function they cost ≈ 1.8 ms more a run, measured: numba's allocator
+    hands out fresh pages).
 
     Parameters
     ----------
     dT : ndarray, shape (m, n)
-        Clip displacements, m, one row per clip (m clips, n instants), all finite
-        (this kernel is compiled with fast-math, which assumes so).
+        Clip displacements, m, one row per clip (m clips, n ≥ 1 instants), all finite
+        (this kernel is compiled assuming no NaN).
     delta0 : float
         δ0 = F_clamp / k_toe, m.
     sigma_unit : float
@@ -231,7 +232,9 @@ def _toe_and_stress(dT: np.ndarray, delta0: float, sigma_unit: float, delta, str
     lifted = np.zeros(m, np.int64)
     for j in range(m):
         x, t_row, s_row = dT[j], delta[j], stress[j]
-        s_max, s_min, t_max, t_min, n_lift = -np.inf, np.inf, -np.inf, np.inf, 0
+        t0 = delta0 - x[0]  # the extremes start from the first instant
+        s0 = (0.0 if t0 < 0.0 else t0) * sigma_unit
+        s_max, s_min, t_max, t_min, n_lift = s0, s0, t0, t0, 0
         for i in range(n):
             t = delta0 - x[i]
             s = (0.0 if t < 0.0 else t) * sigma_unit  # the toe is a one-sided contact

@@ -131,7 +131,7 @@ def _slab_width(c: LoopConstants) -> int:
 
 def _slab_matrices(c: LoopConstants) -> np.ndarray:
     """Per slab, its modal accelerations as one matrix product T̈ = A u, u = [F(lo:hi), T, Ṫ]
-    (spec §1.4: Ms (T̈ + Ω² T + c Ṫ) = Σi Fi X(xi) − K T − C Ṫ), hence
+    (spec §1.2: Ms (T̈ + Ω² T + c Ṫ) = Σi Fi X(xi) − K T − C Ṫ), hence
 
         A = [X | −K − Ms Ω² | −C − Ms c] / Ms,   shape (n_slabs, ns2, width):
 
@@ -377,7 +377,7 @@ def _run(c, x, s, r, w):
             zr[i] += vr[i] * dt + zx * a_i - zx0 * ar0[i]
             vr[i] += zv * a_i - zv0 * ar0[i]
             ar0[i] = a_i
-        # ---- slabs (spec §1.4): T̈ = A u per slab, u = [F(lo:hi), T, Ṫ] (see
+        # ---- slabs (spec §1.2): T̈ = A u per slab, u = [F(lo:hi), T, Ṫ] (see
         # _slab_matrices), and the slab under its fasteners ab = X T̈
         for sl in range(n_slabs):
             lo, hi, b = max(c.slab_lo[sl], 0), c.slab_hi[sl], max(sl * ns2, 0)
@@ -389,7 +389,7 @@ def _run(c, x, s, r, w):
                 u_slab[nf + ns2 + m] = Td[b + m]
             _rows_dot(A_slab[sl], u_slab, nf + 2 * ns2, Ta[b : b + ns2])
             # the slab under its fasteners, ab = X T̈ = Ms (X / Ms) T̈
-            _cols_axpy(A_slab[sl], Ta[b : b + ns2], c.Ms_inv[sl] ** -1, nf, ab[lo:hi])
+            _cols_axpy(A_slab[sl], Ta[b : b + ns2], 1.0 / c.Ms_inv[sl], nf, ab[lo:hi])
         # ---- the slabs move on to t + Δt: T, Ṫ and zb, żb by Zhai (ab = 0 off the slabs)
         for m in range(nsd):
             a_m = Ta[m]

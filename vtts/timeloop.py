@@ -209,6 +209,17 @@ def _zhai(x, v, a, a_prev, dt, psi, phi):
 
 
 @njit(cache=True, fastmath=_FM)
+def _rail_mode(k, g, q, qd, qa0, omega2, crail, dt, zx, zx0, zv, zv0):
+    """q̈k = g − ωk² qk − 2ζωk q̇k (g: the generalised forces on mode k + 1), and qk, q̇k
+    move on to t + Δt (Zhai's weights zx, zx0, zv, zv0); returns q̈k."""
+    a = g - omega2[k] * q[k] - crail[k] * qd[k]
+    q[k] += qd[k] * dt + zx * a - zx0 * qa0[k]
+    qd[k] += zv * a - zv0 * qa0[k]
+    qa0[k] = a
+    return a
+
+
+@njit(cache=True, fastmath=_FM)
 def _run(c, x, s, r, w):
     """The compiled loop of :func:`run_loop`: (status, step, index).
 
@@ -355,18 +366,11 @@ def _run(c, x, s, r, w):
         P0, P1, P2, P3 = P[0], P[1], P[2], P[3]
         for k in range(min(NM, N)):
             gk = yF[k] + (P0 * Sw0[k] + P1 * Sw1[k] + P2 * Sw2[k] + P3 * Sw3[k])
-            a_k = gk - omega2[k] * q[k] - crail[k] * qd[k]
-            work[k] = a_k
-            q[k] += qd[k] * dt + zx * a_k - zx0 * qa0[k]
-            qd[k] += zv * a_k - zv0 * qa0[k]
-            qa0[k] = a_k
-        for k in range(N, NM):
+            work[k] = _rail_mode(k, gk, q, qd, qa0, omega2, crail, dt, zx, zx0, zv, zv0)
+        for k in range(N, NM):  # the alias 2N − k of mode k + 1, in yF and in work
             gk = yF[2 * N - k - 2] + (P0 * Sw0[k] + P1 * Sw1[k] + P2 * Sw2[k] + P3 * Sw3[k])
-            a_k = gk - omega2[k] * q[k] - crail[k] * qd[k]
+            a_k = _rail_mode(k, gk, q, qd, qa0, omega2, crail, dt, zx, zx0, zv, zv0)
             work[2 * N - k - 2] += a_k
-            q[k] += qd[k] * dt + zx * a_k - zx0 * qa0[k]
-            qd[k] += zv * a_k - zv0 * qa0[k]
-            qa0[k] = a_k
         # ---- DST-III of the rail accelerations: ar = Φ q̈ at the fasteners into ya, scaled;
         # ya_i = h_pos ((−1)^i x_(N−1) + 2 Σk x_k sin(…))
         dst(work, ya, axes, 3, h_pos, False, 1)

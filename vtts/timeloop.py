@@ -195,20 +195,7 @@ def _check_shapes(c: LoopConstants, x: Excitation, s: LoopState, r: LoopRecord) 
 
 
 # ------------------------------------------------------------------ the kernel
-@njit(cache=True, fastmath=_FM)
-def _zhai(x, v, a, a_prev, dt, psi, phi):
-    """Zhai update in place (spec §1.5).
-
-    X(n+1) = Xn + Ẋn Δt + (½+ψ) Ẍn Δt² − ψ Ẍ(n−1) Δt²
-    Ẋ(n+1) = Ẋn + (1+φ) Ẍn Δt − φ Ẍ(n−1) Δt
-    """
-    for i in range(x.shape[0]):
-        x[i] += v[i] * dt + ((0.5 + psi) * a[i] - psi * a_prev[i]) * dt * dt
-        v[i] += ((1.0 + phi) * a[i] - phi * a_prev[i]) * dt
-        a_prev[i] = a[i]
-
-
-@njit(cache=True, fastmath=_FM)
+@njit(cache=True, fastmath=_FM, inline="always")  # inlined before vectorising
 def _rail_mode(k, g, q, qd, qa0, omega2, crail, dt, zx, zx0, zv, zv0):
     """q̈k = g − ωk² qk − 2ζωk q̇k (g: the generalised forces on mode k + 1), and qk, q̇k
     move on to t + Δt (Zhai's weights zx, zx0, zv, zv0); returns q̈k."""
@@ -217,6 +204,21 @@ def _rail_mode(k, g, q, qd, qa0, omega2, crail, dt, zx, zx0, zv, zv0):
     qd[k] += zv * a - zv0 * qa0[k]
     qa0[k] = a
     return a
+
+
+@njit(cache=True, fastmath=_FM)
+def _zhai(x, v, a, a_prev, dt, zx, zx0, zv, zv0):
+    """Zhai's update in place (spec §1.5), and Ẍ(n−1) ← Ẍn:
+
+    X(n+1) = Xn + Ẋn Δt + (½+ψ) Ẍn Δt² − ψ Ẍ(n−1) Δt²
+    Ẋ(n+1) = Ẋn + (1+φ) Ẍn Δt − φ Ẍ(n−1) Δt
+
+    with its weights zx = (½+ψ) Δt², zx0 = ψ Δt², zv = (1+φ) Δt, zv0 = φ Δt."""
+    for i in range(x.shape[0]):
+        a_i = a[i]
+        x[i] += v[i] * dt + zx * a_i - zx0 * a_prev[i]
+        v[i] += zv * a_i - zv0 * a_prev[i]
+        a_prev[i] = a_i
 
 
 @njit(cache=True, fastmath=_FM)
@@ -246,11 +248,12 @@ def _run(c, x, s, r, w):
     gP, gF = w.guard_P, w.guard_F
     A_slab, u_slab = w.A_slab, w.u_slab
     N, NM, ns2, n_slabs = F.shape[0], q.shape[0], Om2.shape[1], Om2.shape[0]
-    nsd = n_slabs * ns2
     slab_first, slab_end = N, 0  # the fasteners from the first slab's to the last's
     for sl in range(n_slabs):
         slab_first = min(slab_first, max(c.slab_lo[sl], 0))
         slab_end = max(slab_end, c.slab_hi[sl])
+    on = slice(slab_first, max(slab_end, slab_first))  # views of the slab fasteners
+    zb_on, vb_on, ab_on, ab0_on = zb[on], vb[on], ab[on], ab0[on]
     hertz = forces.shape[0] == 0  # else prescribed moving forces (Frýba validation)
     h_pos, h_neg = 0.5 * amp, -0.5 * amp  # the DSTs' factor 2 and the mode amplitude A
     # zr = Φ q, vr = Φ q̇ at the start; afterwards they step with ar = Φ q̈
@@ -395,16 +398,8 @@ def _run(c, x, s, r, w):
             # the slab under its fasteners, ab = X T̈ = Ms (X / Ms) T̈
             _cols_axpy(A_slab[sl], Ta[b : b + ns2], 1.0 / c.Ms_inv[sl], nf, ab[lo:hi])
         # ---- the slabs move on to t + Δt: T, Ṫ and zb, żb by Zhai (ab = 0 off the slabs)
-        for m in range(nsd):
-            a_m = Ta[m]
-            T[m] += Td[m] * dt + zx * a_m - zx0 * Ta0[m]
-            Td[m] += zv * a_m - zv0 * Ta0[m]
-            Ta0[m] = a_m
-        for i in range(slab_first, slab_end):
-            a_i = ab[i]
-            zb[i] += vb[i] * dt + zx * a_i - zx0 * ab0[i]
-            vb[i] += zv * a_i - zv0 * ab0[i]
-            ab0[i] = a_i
+        _zhai(T, Td, Ta, Ta0, dt, zx, zx0, zv, zv0)
+        _zhai(zb_on, vb_on, ab_on, ab0_on, dt, zx, zx0, zv, zv0)
         # ---- vehicle (spec §1.1): M Ẍv = Fg − C Ẋv − K Xv − Bᵀ P
         for a in range(10):
             g = Fg[a]
@@ -414,7 +409,7 @@ def _run(c, x, s, r, w):
                 g -= P[a - 6]
             Av[a] = g / M[a]
         # ---- the vehicle moves on to t + Δt (the other blocks did where they were made)
-        _zhai(Xv, Vv, Av, Av0, dt, p, f)
+        _zhai(Xv, Vv, Av, Av0, dt, zx, zx0, zv, zv0)
         # ---- the period-2 guard at a block's end
         if hertz and (step + 1) % c.guard_window == 0:
             worst, where = 0.0, -1

@@ -7,9 +7,10 @@ and minima per step and the median of the per-pair ratios (other / ours). First
 it checks that both give the same histories (largest relative difference of the
 fastener forces, wheel–rail forces and clip displacements, both directions).
 
-Run: ``git show ee74634:vtts/timeloop.py > /tmp/old_loop.py`` then
+Run: ``git show 8f71236:vtts/timeloop.py > /tmp/old_loop.py`` then
 ``taskset -c 1 .venv/bin/python benchmarks/bench_loop_ab.py /tmp/old_loop.py [--pairs 21]``.
-The other file must take the loop's bundles as this one does (``run_loop(c, x, s, r)``).
+The other file must take the loop's bundles as this one does (``run_loop(c, x, s, r)``
+with the histories recorded by fastener: versions from 8f71236 on).
 """
 
 from __future__ import annotations

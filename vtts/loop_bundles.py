@@ -78,9 +78,6 @@ class LoopConstants(NamedTuple):
         A = sqrt(2 / (mr L)), amplitude of the mass-normalised rail modes, 1/sqrt(kg).
     theta_scale : float
         π / L: mode k at s is A sin(k θ), θ = (π / L) s, rad/m.
-    rot_cos, rot_sin : ndarray, shape (NM,)
-        cos(k δθ) and sin(k δθ), δθ = (π / L) v Δt: one time step of a wheel
-        turns mode k's phase by k δθ, –.
     wheel_s0 : ndarray, shape (4,)
         Wheel positions at t = 0, running coordinate, m.
     speed : float
@@ -101,10 +98,11 @@ class LoopConstants(NamedTuple):
         1 / Ms, slab mass per rail, 1/kg.
     Om2 : ndarray, shape (n_slabs, NS2)
         Ωn², rad²/s².
-    cslab : ndarray, shape (n_slabs, NS2)
-        2 ζs Ωn, 1/s.
-    Kiso, Ciso : ndarray, shape (n_slabs, NS2, NS2)
-        Modal isolator stiffness (N/m) and damping (N·s/m).
+    A_slab : ndarray, shape (n_slabs, NS2, width)
+        Each slab's modal accelerations as one product T̈ = A u, u = [F on the slab's
+        fasteners (running order), T, Ṫ] (spec §1.2: Ms (T̈ + Ω² T + 2 ζs Ω Ṫ) =
+        Σi Fi X(xi) − Kiso T − Ciso Ṫ), so A = [X | −Kiso − Ms Ω² | −Ciso − Ms 2ζsΩ] / Ms;
+        zero-padded to the widest slab, 1/kg, 1/s² and 1/s.
     G : float
         Hertz constant, m/N^(2/3).
     guard_window : int
@@ -127,8 +125,6 @@ class LoopConstants(NamedTuple):
     perm: np.ndarray
     amp: float
     theta_scale: float
-    rot_cos: np.ndarray
-    rot_sin: np.ndarray
     wheel_s0: np.ndarray
     speed: float
     kf: np.ndarray
@@ -141,9 +137,7 @@ class LoopConstants(NamedTuple):
     XfT: np.ndarray
     Ms_inv: np.ndarray
     Om2: np.ndarray
-    cslab: np.ndarray
-    Kiso: np.ndarray
-    Ciso: np.ndarray
+    A_slab: np.ndarray
     G: float
     guard_window: int
     guard_limit: float
@@ -245,12 +239,11 @@ def loop_constants(model: Model) -> LoopConstants:
         lo[j], hi[j] = on.min(), on.max() + 1
         if hi[j] - lo[j] != len(on):
             raise ValueError(f"slab {j}: its fasteners are not contiguous along the track")
-    for name in ("isolator_K", "isolator_C"):  # the loop uses their symmetry (Xᵀ D X)
+    for name in ("isolator_K", "isolator_C"):  # A_slab uses their symmetry (Xᵀ D X)
         m = getattr(model, name)
         if m.size and np.abs(m - m.transpose(0, 2, 1)).max() > 1e-12 * np.abs(m).max():
             raise ValueError(f"Model.{name} is not symmetric: the loop needs Xᵀ D X matrices")
-    k = np.arange(1, model.n_modes + 1)
-    dtheta = np.pi / lay.length * model.speed * model.dt
+    XfT = np.ascontiguousarray(model.slab_shapes[run].T)
     return LoopConstants(
         dt=model.dt,
         psi=sc.solver.psi,
@@ -265,8 +258,6 @@ def loop_constants(model: Model) -> LoopConstants:
         perm=perm,
         amp=model.rail_amplitude,
         theta_scale=np.pi / lay.length,
-        rot_cos=np.cos(k * dtheta),
-        rot_sin=np.sin(k * dtheta),
         wheel_s0=model.wheel_s0,
         speed=model.speed,
         kf=np.ascontiguousarray(lay.stiffness[run]),
@@ -276,16 +267,29 @@ def loop_constants(model: Model) -> LoopConstants:
         k2=model.clip_stiffness,
         slab_lo=lo,
         slab_hi=hi,
-        XfT=np.ascontiguousarray(model.slab_shapes[run].T),
+        XfT=XfT,
         Ms_inv=1.0 / model.slab_mass,
         Om2=model.slab_omega2,
-        cslab=model.slab_damping,
-        Kiso=model.isolator_K,
-        Ciso=model.isolator_C,
+        A_slab=_slab_products(model, XfT, lo, hi),
         G=model.contact_G,
         guard_window=GUARD_WINDOW,
         guard_limit=GUARD_FRACTION * sc.vehicle.static_wheel_load,
     )
+
+
+def _slab_products(model: Model, XfT: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """``LoopConstants.A_slab``: per slab, one product of ≈ 80 terms per mode (its
+    fasteners and 2 NS2 modes) instead of three short ones."""
+    n_slabs, ns2 = model.slab_omega2.shape
+    width = max((int(h) - int(lo_) for lo_, h in zip(lo, hi, strict=True)), default=0) + 2 * ns2
+    A = np.zeros((n_slabs, ns2, width))
+    for sl in range(n_slabs):
+        nf, inv = int(hi[sl] - lo[sl]), 1.0 / model.slab_mass[sl]
+        A[sl, :, :nf] = inv * XfT[:, lo[sl] : hi[sl]]
+        K, C = model.isolator_K[sl].T, model.isolator_C[sl].T
+        A[sl, :, nf : nf + ns2] = -inv * K - np.diag(model.slab_omega2[sl])
+        A[sl, :, nf + ns2 : nf + 2 * ns2] = -inv * C - np.diag(model.slab_damping[sl])
+    return A
 
 
 def excitation(z0: np.ndarray, moving_forces: np.ndarray | None = None) -> Excitation:

@@ -101,7 +101,6 @@ class _Workspace(NamedTuple):
     dmin: np.ndarray
     guard_P: np.ndarray
     guard_F: np.ndarray
-    A_slab: np.ndarray
     u_slab: np.ndarray
     rec: np.ndarray
     out: np.ndarray
@@ -117,34 +116,9 @@ def _workspace(c: LoopConstants, s: LoopState, r: LoopRecord) -> _Workspace:
         Sw=z((4, NM)), zw=z(4), P=z(4), work=z(N),
         Fmax=np.full(N, -np.inf), Fmin=np.full(N, np.inf),
         dmax=np.full(N, -np.inf), dmin=np.full(N, np.inf),
-        guard_P=z(4), guard_F=z(N), A_slab=_slab_matrices(c), u_slab=z(_slab_width(c)),
+        guard_P=z(4), guard_F=z(N), u_slab=z(c.A_slab.shape[2]),
         rec=np.ascontiguousarray(c.perm[r.rec]), out=z(3),
     )  # fmt: skip
-
-
-def _slab_width(c: LoopConstants) -> int:
-    """Length of a slab's generalised-force product: its fasteners and 2 ns2 modes."""
-    spans = zip(c.slab_lo, c.slab_hi, strict=True)
-    n_f = max((int(hi) - max(int(lo), 0) for lo, hi in spans), default=0)
-    return n_f + 2 * c.Om2.shape[1]
-
-
-def _slab_matrices(c: LoopConstants) -> np.ndarray:
-    """Per slab, its modal accelerations as one matrix product T̈ = A u, u = [F(lo:hi), T, Ṫ]
-    (spec §1.2: Ms (T̈ + Ω² T + c Ṫ) = Σi Fi X(xi) − K T − C Ṫ), hence
-
-        A = [X | −K − Ms Ω² | −C − Ms c] / Ms,   shape (n_slabs, ns2, width):
-
-    one product of ≈ 80 terms per mode instead of three short ones."""
-    n_slabs, ns2 = c.Om2.shape
-    A = np.zeros((n_slabs, ns2, _slab_width(c)))
-    for sl in range(n_slabs):
-        lo, hi = max(int(c.slab_lo[sl]), 0), int(c.slab_hi[sl])
-        nf, inv = hi - lo, c.Ms_inv[sl]
-        A[sl, :, :nf] = inv * c.XfT[:, lo:hi]
-        A[sl, :, nf : nf + ns2] = -inv * c.Kiso[sl].T - np.diag(c.Om2[sl])
-        A[sl, :, nf + ns2 : nf + 2 * ns2] = -inv * c.Ciso[sl].T - np.diag(c.cslab[sl])
-    return A
 
 
 def run_loop(c: LoopConstants, x: Excitation, s: LoopState, r: LoopRecord) -> LoopOutcome:
@@ -246,7 +220,7 @@ def _run(c, x, s, r, w):
     Sw0, Sw1, Sw2, Sw3 = w.Sw[0], w.Sw[1], w.Sw[2], w.Sw[3]  # Yk(xwj) of wheel j by k
     Fmax, Fmin, dmax, dmin, rec = w.Fmax, w.Fmin, w.dmax, w.dmin, w.rec
     gP, gF = w.guard_P, w.guard_F
-    A_slab, u_slab = w.A_slab, w.u_slab
+    A_slab, u_slab = c.A_slab, w.u_slab
     N, NM, ns2, n_slabs = F.shape[0], q.shape[0], Om2.shape[1], Om2.shape[0]
     slab_first, slab_end = N, 0  # the fasteners from the first slab's to the last's
     for sl in range(n_slabs):
@@ -385,7 +359,7 @@ def _run(c, x, s, r, w):
             vr[i] += zv * a_i - zv0 * ar0[i]
             ar0[i] = a_i
         # ---- slabs (spec §1.2): T̈ = A u per slab, u = [F(lo:hi), T, Ṫ] (see
-        # _slab_matrices), and the slab under its fasteners ab = X T̈
+        # LoopConstants.A_slab), and the slab under its fasteners ab = X T̈
         for sl in range(n_slabs):
             lo, hi, b = max(c.slab_lo[sl], 0), c.slab_hi[sl], max(sl * ns2, 0)
             nf = hi - lo

@@ -16,16 +16,21 @@ With ``--real N`` it also times N samples of the real pipeline
     python benchmarks/bench_study.py --throughput [--sizes 16 32 128]
 
 ``--throughput`` runs the first N samples of ``tts_doe`` for each size, once on one
-process and once on two loky workers, each study in a fresh Python process (as
-``vtts study run`` does: the workers start cold). It prints the median sample
-cost, the study wall, the parallel efficiency
+process and on two loky workers both ways they can start — spawned (each imports
+the model itself) and forked from the warm fork server (:mod:`studies.doe.fork_server`,
+started where ``vtts study run`` starts it: before the parent imports the study
+machinery) — each study in a fresh Python process. It prints the median sample
+cost, the study wall, the process wall (from before the imports to the end), the
+parallel efficiency
 
     efficiency = serial model time / (2 × wall of the 2-worker study)
 
 (serial model time = sum of the samples' model times on one process), and per
 worker: samples, its first sample's cost against the median, its start-up (first
 record stored − that sample's cost, counted from the start of the evaluation)
-and its peak RSS (VmHWM, read while the workers are still alive).
+its peak RSS (VmHWM, read while the workers are still alive; pages shared with the
+fork server counted whole) and its PSS (shared pages split between their sharers),
+and the fork server's PSS.
 """
 
 from __future__ import annotations
@@ -45,6 +50,12 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
+PROCESS_T0 = time.perf_counter()  # before the study machinery's imports
+
+if os.environ.get("BENCH_WORKERS") == "forked":  # as `vtts study run` does, first thing
+    from studies.doe.fork_server import start_fork_server
+
+    start_fork_server()
 
 from studies import load_results, load_study, parse_study, run_study  # noqa: E402
 from studies.doe.progress import Progress  # noqa: E402
@@ -160,20 +171,32 @@ def tts_doe(n_jobs: int) -> None:
     )
 
 
-def _peak_rss_mb(pid: int) -> float | None:
-    """VmHWM of a live process, MB (None once it has exited)."""
+def _proc_mb(pid: int, file: str, key: str) -> float | None:
+    """The ``key:`` line (kB) of /proc/PID/FILE of a live process, MB (None once it exited)."""
     try:
-        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
-            if line.startswith("VmHWM:"):
+        for line in Path(f"/proc/{pid}/{file}").read_text().splitlines():
+            if line.startswith(key + ":"):
                 return int(line.split()[1]) / 1024
     except OSError:
         return None
     return None
 
 
+def _peak_rss_mb(pid: int) -> float | None:
+    """VmHWM of a live process, MB: its peak resident set, pages shared with others included."""
+    return _proc_mb(pid, "status", "VmHWM")
+
+
+def _pss_mb(pid: int) -> float | None:
+    """Proportional set size now, MB: pages shared with k processes count 1/k (forked
+    workers share the fork server's)."""
+    return _proc_mb(pid, "smaps_rollup", "Pss")
+
+
 def one_study(samples: int, n_jobs: int) -> dict:
     """The first ``samples`` samples of tts_doe on ``n_jobs`` workers, in this process."""
     import studies.doe.runner as runner
+    from studies.doe.fork_server import fork_server_pid
 
     arrivals = {}  # sample → perf_counter when the main process stored it
     write = runner.StudyStore.write_record
@@ -201,46 +224,66 @@ def one_study(samples: int, n_jobs: int) -> dict:
             w["busy_s"] += r["wall_time_s"]
         for pid, w in workers.items():
             w["peak_rss_mb"] = _peak_rss_mb(pid)
+            w["pss_mb"] = _pss_mb(pid)
+        server = fork_server_pid()
+        server_pss = _pss_mb(server) if server else None
     return {
         "samples": samples,
         "n_jobs": n_jobs,
         "ok": summary.ok,
         "wall_s": summary.wall_time_s,
         "total_s": t_end - t0,
+        "process_s": t_end - PROCESS_T0,
         "model_s": sum(r["wall_time_s"] for r in records),
         "median_s": statistics.median(r["wall_time_s"] for r in records),
         "workers": {str(k): v for k, v in workers.items()},
+        "fork_server_pss_mb": server_pss,
     }
 
 
+def _mb(value: float | None) -> str:
+    return "n/a" if value is None else f"{value:.0f} MB"
+
+
 def throughput(sizes) -> None:
-    """Serial and 2-worker runs of the first N samples of tts_doe, each in a fresh process."""
+    """Serial and 2-worker runs (spawned, forked) of the first N samples of tts_doe,
+    each in a fresh process."""
     load = os.getloadavg()
     print(f"tts_doe throughput (load average before {load[0]:.2f} {load[1]:.2f} {load[2]:.2f})")
     for n in sizes:
         runs = {}
-        for jobs in (1, 2):
+        for jobs, workers in ((1, "spawned"), (2, "spawned"), (2, "forked")):
             out = subprocess.run(
                 [sys.executable, __file__, "--one-study", str(n), str(jobs)],
                 capture_output=True,
                 text=True,
                 check=True,
+                env={**os.environ, "BENCH_WORKERS": workers},
             )
-            runs[jobs] = json.loads(out.stdout.strip().splitlines()[-1])
-        s, p = runs[1], runs[2]
-        eff = s["model_s"] / (2 * p["wall_s"])
+            runs[jobs, workers] = json.loads(out.stdout.strip().splitlines()[-1])
+        s = runs[1, "spawned"]
         print(
             f"  {n:4d} samples: serial model {s['model_s']:6.2f} s (median {s['median_s']:.3f} s), "
-            f"2 workers: wall {p['wall_s']:6.2f} s (median {p['median_s']:.3f} s), "
-            f"efficiency {100 * eff:5.1f} %  [{p['ok']}/{n} ok]"
+            f"process wall {s['process_s']:6.2f} s"
         )
-        for pid, w in p["workers"].items():
-            rss = w["peak_rss_mb"]
+        for workers in ("spawned", "forked"):
+            p = runs[2, workers]
+            eff = s["model_s"] / (2 * p["wall_s"])
             print(
-                f"        worker {pid}: {w['samples']:3d} samples, busy {w['busy_s']:6.2f} s, "
-                f"first sample {w['first_s']:.3f} s = {w['first_s'] / p['median_s']:.2f}x median, "
-                f"start-up {w['start_up_s']:.2f} s, peak RSS " + (f"{rss:.0f} MB" if rss else "n/a")
+                f"        2 workers {workers:7s}: wall {p['wall_s']:6.2f} s "
+                f"(median {p['median_s']:.3f} s), process wall {p['process_s']:6.2f} s, "
+                f"efficiency {100 * eff:5.1f} %  [{p['ok']}/{n} ok]"
             )
+            for pid, w in p["workers"].items():
+                print(
+                    f"          worker {pid}: {w['samples']:3d} samples, "
+                    f"busy {w['busy_s']:6.2f} s, "
+                    f"first sample {w['first_s']:.3f} s = {w['first_s'] / p['median_s']:.2f}x "
+                    f"median, start-up {w['start_up_s']:.2f} s, peak RSS "
+                    f"{_mb(w['peak_rss_mb'])}, PSS {_mb(w['pss_mb'])}"
+                )
+            if p["fork_server_pss_mb"] is not None:
+                print(f"          fork server: PSS {_mb(p['fork_server_pss_mb'])}")
     print(f"  load average after {os.getloadavg()[0]:.2f}")
 
 

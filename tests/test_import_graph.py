@@ -17,6 +17,8 @@ nothing outside the command line imports ``vtts.cli``; no module over 600 lines.
 from __future__ import annotations
 
 import ast
+import subprocess
+import sys
 from collections import deque
 from itertools import pairwise
 from pathlib import Path
@@ -215,3 +217,27 @@ def test_the_graph_sees_relative_function_level_and_submodule_imports(tmp_path):
     assert g["studies"] == {"vtts.a": 1}  # `vtts.a.f` is an attribute: the module is vtts.a
     assert cycles(g) == [["vtts.a", "vtts.b"]]
     assert _loop_path(g, ["vtts.a", "vtts.b"]) == "vtts.a:2 → vtts.b:3 → vtts.a"
+
+
+def test_the_package_and_the_command_line_parser_import_only_the_scenario():
+    """Issue 12: ``import vtts`` and building the parser (``vtts --help``, and before a
+    study starts its fork server) load neither numba, scipy, pandas nor the model;
+    the model's names resolve on first use."""
+    code = (
+        "import sys, importlib, vtts\n"
+        "importlib.import_module('vtts.cli.main').build_parser()\n"
+        "heavy = ('numba', 'scipy', 'pandas', 'vtts.timeloop')\n"
+        "print(sorted(m for m in heavy if m in sys.modules))\n"
+        "from vtts import fatigue, run_pipeline\n"
+        "assert run_pipeline.__module__ == 'vtts.pipeline' and fatigue.__name__ == 'vtts.fatigue'\n"
+        "assert set(vtts.__all__) <= set(dir(vtts))\n"
+        "assert all(getattr(vtts, name) is not None for name in vtts.__all__)\n"
+        "try:\n"
+        "    vtts.no_such_name\n"
+        "except AttributeError as exc:\n"
+        "    print(exc)\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True
+    )
+    assert done.stdout.splitlines() == ["[]", "module 'vtts' has no attribute 'no_such_name'"]

@@ -41,23 +41,39 @@ __all__ = [
     "Vehicle",
 ]
 
-from vtts import fatigue, irregularity  # noqa: E402
-from vtts.global_model import run_global  # noqa: E402
-from vtts.irregularity import cosine_dip, settlement_step  # noqa: E402
-from vtts.local import LocalResult, run_local, with_fe_toe_stiffness  # noqa: E402
-from vtts.pipeline import PipelineResult, run_pipeline  # noqa: E402
-from vtts.result import GlobalResult  # noqa: E402
+# The model itself is imported on first use (PEP 562): `import vtts` and the
+# command line's parser need only the scenario (≈ 0.1 s), not numba, scipy and
+# pandas (≈ 0.8 s), e.g. for `vtts --help` or before a study starts its workers.
+_LAZY = {
+    "GlobalResult": "vtts.result",
+    "LocalResult": "vtts.local",
+    "PipelineResult": "vtts.pipeline",
+    "cosine_dip": "vtts.irregularity",
+    "fatigue": None,
+    "irregularity": None,
+    "run_global": "vtts.global_model",
+    "run_local": "vtts.local",
+    "run_pipeline": "vtts.pipeline",
+    "settlement_step": "vtts.irregularity",
+    "with_fe_toe_stiffness": "vtts.local",
+}
 
-__all__ += [
-    "GlobalResult",
-    "LocalResult",
-    "PipelineResult",
-    "cosine_dip",
-    "fatigue",
-    "irregularity",
-    "run_global",
-    "run_local",
-    "run_pipeline",
-    "settlement_step",
-    "with_fe_toe_stiffness",
-]
+
+def __getattr__(name: str):
+    if name not in _LAZY:
+        raise AttributeError(f"module 'vtts' has no attribute {name!r}")
+    import importlib
+
+    where = _LAZY[name]
+    value = importlib.import_module(f"vtts.{name}" if where is None else where)
+    if where is not None:
+        value = getattr(value, name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_LAZY])
+
+
+__all__ += sorted(_LAZY)

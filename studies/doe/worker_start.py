@@ -9,6 +9,9 @@ the parent hands each worker a warm-up task (import the model; for the default
 pipeline also :func:`vtts.warm.load_kernels`) through joblib, whose loky
 executor the evaluation then reuses, workers already warm.
 
+Workers forked from the fork server (:mod:`studies.doe.fork_server`) are warm
+already: their task only imports a named model, then takes part in the rendezvous.
+
 Each warm-up task waits (≤ ``RENDEZVOUS_S``) until all have started, so every
 worker takes exactly one. Nothing depends on the warm-up for correctness: if it
 fails or is slow, the evaluation starts (or waits for) the workers as it would have.
@@ -17,12 +20,15 @@ fails or is slow, the evaluation starts (or waits for) the workers as it would h
 from __future__ import annotations
 
 import os
+import sys
 import tempfile
 import threading
 import time
 from pathlib import Path
 
 from joblib import Parallel, delayed, parallel_config
+
+from studies.doe.fork_server import PRELOAD
 
 __all__ = ["WorkerStart", "start_workers"]
 
@@ -39,7 +45,7 @@ def _warm_up(model: str | None, rendezvous: str, n_workers: int) -> int:
 
     Path(rendezvous, str(os.getpid())).touch()
     resolve_model(model)
-    if model is None:
+    if model is None and not _forked_warm():
         from vtts.warm import load_kernels
 
         load_kernels()
@@ -47,6 +53,13 @@ def _warm_up(model: str | None, rendezvous: str, n_workers: int) -> int:
     while len(os.listdir(rendezvous)) < n_workers and time.monotonic() < deadline:
         time.sleep(0.01)
     return os.getpid()
+
+
+def _forked_warm() -> bool:
+    """True in a worker forked from a fork server that warmed up without error
+    (:mod:`studies.doe.fork_server`): the kernels are loaded already."""
+    preload = sys.modules.get(PRELOAD)
+    return preload is not None and preload._failure is None
 
 
 class WorkerStart:

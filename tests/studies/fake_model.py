@@ -30,6 +30,7 @@ __all__ = [
     "with_history",
     "crash",
     "thread_pools",
+    "worker_origin",
 ]
 
 
@@ -116,4 +117,25 @@ def thread_pools(scenario) -> dict:
         "n_pools": len(pools),
         "worker_pid": os.getpid(),
         "dot": float(numpy_dot[0]),
+    }
+
+
+def worker_origin(scenario) -> dict:
+    """Where the evaluating process came from: its parent's pid and thread count
+    (/proc, Linux), whether the fork server's warm-up (``studies.doe.worker_preload``)
+    and the time loop's module were loaded before this call, and its pid."""
+    import sys
+
+    parent = os.getppid()
+    threads = next(
+        int(line.split()[1])
+        for line in open(f"/proc/{parent}/status").read().splitlines()
+        if line.startswith("Threads:")
+    )
+    return {
+        "parent_pid": parent,
+        "parent_threads": threads,
+        "preloaded": float("studies.doe.worker_preload" in sys.modules),
+        "timeloop_loaded": float("vtts.timeloop" in sys.modules),
+        "worker_pid": os.getpid(),
     }

@@ -55,6 +55,14 @@ def register(subparsers) -> None:
         help="joblib backend: loky (local processes, default) or dask (needs vtts[dask])",
     )
     run.add_argument(
+        "--workers",
+        choices=("forked", "spawned"),
+        default="forked",
+        help="how local (loky) workers start: forked from one warm server that imported the "
+        "model once (default; Linux and macOS, spawned elsewhere), or spawned, each importing "
+        "the model and its kernels itself (≈ 1 s each)",
+    )
+    run.add_argument(
         "--scheduler",
         metavar="ADDRESS",
         help="dask scheduler address, e.g. tcp://host:8786 (default: a LocalCluster on "
@@ -114,6 +122,11 @@ def _error(message: str) -> int:
 
 
 def _run(args) -> int:
+    local = args.backend == "loky" and args.n_jobs != 1 and not args.dry_run
+    if local and args.workers == "forked":  # first: the server imports while this process does
+        from studies.doe.fork_server import start_fork_server
+
+        start_fork_server()
     from studies import StudyError, load_study
     from studies.doe.runner import run_study
     from studies.doe.store import StudyBusyError

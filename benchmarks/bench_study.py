@@ -52,7 +52,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 PROCESS_T0 = time.perf_counter()  # before the study machinery's imports
 
-if os.environ.get("BENCH_WORKERS") == "forked":  # as `vtts study run` does, first thing
+if __name__ == "__main__" and os.environ.get("BENCH_WORKERS") == "forked":  # as the CLI does
     from studies.doe.fork_server import start_fork_server
 
     start_fork_server()

@@ -11,6 +11,9 @@
 ``samples``            the design as validated scenarios with their seeds
 ``evaluate``           one sample through the model (the joblib task)
 ``runner``             :func:`run_study`: plan, run in parallel, resume
+``worker_start``       the workers started (and warmed) while the parent plans
+``fork_server``        opt-in: workers forked from one warm server (``vtts`` does)
+``worker_preload``     what that server imports and loads before forking
 ``store``              the results folder: records, samples and per-clip tables, lock
 ``schema``             what a stored record and the design must hold (checked on read)
 ``quarantine``         bad sample files set aside in ``samples/quarantine/``

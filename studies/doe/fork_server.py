@@ -35,7 +35,13 @@ import multiprocessing.forkserver
 import os
 import threading
 
-__all__ = ["PRELOAD", "SERVER_ENVIRONMENT", "start_fork_server", "fork_server_pid"]
+__all__ = [
+    "PRELOAD",
+    "SERVER_ENVIRONMENT",
+    "start_fork_server",
+    "fork_server_pid",
+    "starting_worker",
+]
 
 # What the server imports before it forks anyone (an importable module name).
 PRELOAD = "studies.doe.worker_preload"
@@ -57,10 +63,12 @@ def start_fork_server() -> bool:
     (it imports in the background; the call returns at once). True if loky's
     workers will be forked from it; False where forkserver is unavailable
     (Windows) or loky's start method was already set to something else.
-    Idempotent; a server that has died is started again."""
+    Idempotent; a server that has died is started again. In a worker re-running
+    the parent's main script as it starts (an unguarded call), it does nothing
+    and returns False."""
     from joblib.externals.loky.backend.context import get_start_method, set_start_method
 
-    if "forkserver" not in multiprocessing.get_all_start_methods():
+    if "forkserver" not in multiprocessing.get_all_start_methods() or starting_worker():
         return False
     with _lock:
         if get_start_method() not in (None, "forkserver"):
@@ -70,6 +78,12 @@ def start_fork_server() -> bool:
             multiprocessing.forkserver.ensure_running()
         set_start_method("forkserver", force=True)
     return True
+
+
+def starting_worker() -> bool:
+    """True while this process is a worker being started: re-running the parent's
+    main script as ``__mp_main__`` (where multiprocessing refuses to start processes)."""
+    return bool(getattr(multiprocessing.current_process(), "_inheriting", False))
 
 
 def fork_server_pid() -> int | None:

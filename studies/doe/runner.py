@@ -30,6 +30,7 @@ from joblib import Parallel, delayed, parallel_config
 
 from studies.doe.definition import StudyDefinition, StudyError
 from studies.doe.evaluate import evaluate_sample, resolve_model
+from studies.doe.fork_server import starting_worker
 from studies.doe.progress import Progress, format_duration
 from studies.doe.samples import build_samples
 from studies.doe.store import ResultsWriteError, StudyStore
@@ -183,8 +184,22 @@ def run_study(
         A results file cannot be written (disk full, read-only folder); the
         samples stored before are kept and a rerun resumes.
     RuntimeError
-        The dask scheduler cannot be reached within ``SCHEDULER_TIMEOUT_S``.
+        The dask scheduler cannot be reached within ``SCHEDULER_TIMEOUT_S``; or
+        called by a worker as it starts (an unguarded main script re-run there).
+
+    Notes
+    -----
+    Local workers are spawned, each importing the model itself (≈ 1 s of CPU),
+    unless the process opted in to forking them from a warm server by calling
+    :func:`studies.doe.fork_server.start_fork_server` first, as ``vtts study run``
+    does; a script that does must guard its top level with
+    ``if __name__ == "__main__":``.
     """
+    if starting_worker():
+        raise RuntimeError(
+            "run_study() was called in a worker as it started: each local worker re-runs the "
+            'main script; put the script\'s top level under `if __name__ == "__main__":`'
+        )
     if backend not in BACKENDS:
         raise ValueError(f"backend = {backend!r} is not allowed: one of {BACKENDS}")
     if isinstance(n_jobs, bool) or not isinstance(n_jobs, int) or n_jobs == 0 or n_jobs < -1:

@@ -95,3 +95,40 @@ def test_a_failed_warm_up_is_reported_not_raised(monkeypatch):
 
     monkeypatch.setattr(vtts.warm, "load_kernels", broken)
     assert preload.warm() == "RuntimeError: no kernels today"
+
+
+def test_run_study_refuses_to_run_in_a_starting_worker(make_study, tmp_path, monkeypatch):
+    """An unguarded script's run_study(), re-run in a worker as it starts, stops at once
+    with the fix, before planning or locking anything."""
+    import multiprocessing
+
+    from studies import run_study
+
+    monkeypatch.setattr(multiprocessing.current_process(), "_inheriting", True, raising=False)
+    with pytest.raises(RuntimeError, match=r'if __name__ == "__main__"'):
+        run_study(make_study(samples=2), tmp_path, n_jobs=2, progress=False)
+    assert not (tmp_path / "fake").exists()
+
+
+UNGUARDED = """
+from studies import run_study
+from studies.doe.fork_server import start_fork_server
+
+start_fork_server()
+summary = run_study({study!r}, {root!r}, n_jobs=2, progress=False)
+print("parent:", summary.line())
+"""
+
+
+def test_an_unguarded_script_is_told_how_to_fix_it(make_study, tmp_path):
+    """Each forked worker re-runs the unguarded script: its start_fork_server() does
+    nothing there and its run_study() stops with the fix (on stderr), while the parent
+    records the samples as failed instead of hanging."""
+    script = tmp_path / "unguarded.py"
+    script.write_text(UNGUARDED.format(study=str(make_study(samples=2)), root=str(tmp_path)))
+    env = {**os.environ, "PYTHONPATH": str(REPO)}  # the fake model: tests.studies.fake_model
+    done = subprocess.run(
+        [sys.executable, str(script)], env=env, capture_output=True, text=True, timeout=120
+    )
+    assert "parent: fake: done: 0 ok, 2 failed" in done.stdout, done.stdout + done.stderr
+    assert "put the script's top level under" in done.stderr

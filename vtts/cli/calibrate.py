@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from vtts.cli.workers import add_workers_option, start_local_workers
+
 __all__ = ["register"]
 
 _EPILOG = """\
@@ -45,6 +47,7 @@ def register(subparsers) -> None:
         default="loky",
         help="joblib backend of the study runner (default loky)",
     )
+    add_workers_option(parser)
     parser.add_argument(
         "--out",
         default="results",
@@ -74,6 +77,7 @@ def register(subparsers) -> None:
 
 
 def _run(args) -> int:
+    start_local_workers(args, runs=not args.dry_run)  # first: the server imports meanwhile
     from studies.calibrate import load_calibration, run_calibration
 
     if args.n_jobs == 0 or args.n_jobs < -1:

@@ -20,6 +20,7 @@ import warnings
 from pathlib import Path
 
 from vtts.cli.errors import USER_ERROR, print_error
+from vtts.cli.workers import add_workers_option, start_local_workers
 
 __all__ = ["register", "format_designs"]
 
@@ -76,6 +77,7 @@ def register(subparsers) -> None:
     )
     p.add_argument("--n-jobs", type=int, default=1, help="parallel full-model runs (default 1)")
     p.add_argument("--backend", choices=("loky", "dask"), default="loky")
+    add_workers_option(p)
     p.add_argument("--scheduler", metavar="ADDRESS", help="dask scheduler (tcp://host:8786)")
     p.add_argument(
         "--margins",
@@ -156,6 +158,7 @@ def _settings(args):
 
 
 def _design(args) -> int:
+    start_local_workers(args, runs=not args.show)  # first: the server imports meanwhile
     from studies import StudyBusyError, StudyError
     from studies.redesign import redesign, run_redesign
     from studies.redesign.figures import write_pareto_png

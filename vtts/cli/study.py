@@ -6,6 +6,7 @@ import argparse
 import sys
 
 from vtts.cli.errors import printable
+from vtts.cli.workers import add_workers_option, start_local_workers
 
 __all__ = ["register"]
 
@@ -54,14 +55,7 @@ def register(subparsers) -> None:
         default="loky",
         help="joblib backend: loky (local processes, default) or dask (needs vtts[dask])",
     )
-    run.add_argument(
-        "--workers",
-        choices=("forked", "spawned"),
-        default="forked",
-        help="how local (loky) workers start: forked from one warm server that imported the "
-        "model once (default; Linux and macOS, spawned elsewhere), or spawned, each importing "
-        "the model and its kernels itself (≈ 1 s each)",
-    )
+    add_workers_option(run)
     run.add_argument(
         "--scheduler",
         metavar="ADDRESS",
@@ -122,11 +116,7 @@ def _error(message: str) -> int:
 
 
 def _run(args) -> int:
-    local = args.backend == "loky" and args.n_jobs != 1 and not args.dry_run
-    if local and args.workers == "forked":  # first: the server imports while this process does
-        from studies.doe.fork_server import start_fork_server
-
-        start_fork_server()
+    start_local_workers(args, runs=not args.dry_run)  # first: the server imports meanwhile
     from studies import StudyError, load_study
     from studies.doe.runner import run_study
     from studies.doe.store import StudyBusyError

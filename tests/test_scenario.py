@@ -80,6 +80,32 @@ def test_key_of_a_scenario_without_the_new_fields_is_the_stored_one(case):
     assert Scenario().replace(**changes).key() == key
 
 
+def test_an_int_in_a_float_field_is_the_same_scenario_with_the_same_key():
+    """Scenario(speed_kmh=100) == Scenario(speed_kmh=100.0), so their keys (which decide
+    what a study has stored) and their files must agree too, in nested blocks, track
+    sections and float tuples alike; int fields stay ints."""
+    import dataclasses
+
+    ints = Scenario(
+        speed_kmh=100,
+        slab=dataclasses.replace(Scenario().slab, support_stiffness=5_000_000),
+        track=(Section("FST", 75), Section("MRT", 75)),
+        irregularity=ProfileIrregularity(x=(0, 10), z=(0, 0)),
+    )
+    floats = Scenario(
+        speed_kmh=100.0,
+        slab=dataclasses.replace(Scenario().slab, support_stiffness=5e6),
+        track=(Section("FST", 75.0), Section("MRT", 75.0)),
+        irregularity=ProfileIrregularity(x=(0.0, 10.0), z=(0.0, 0.0)),
+    )
+    assert ints == floats
+    assert ints.key() == floats.key()
+    assert ints.to_toml() == floats.to_toml()
+    assert isinstance(ints.to_dict()["speed_kmh"], float)
+    assert isinstance(ints.to_dict()["irregularity"]["x"][1], float)
+    assert isinstance(Scenario().to_dict()["irregularity"]["seed"], int)
+
+
 @pytest.mark.parametrize(
     "path, value",
     [

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import functools
 import types
 import typing
 from dataclasses import fields, is_dataclass
@@ -186,11 +187,38 @@ def _hints(cls) -> dict:
     return typing.get_type_hints(cls)
 
 
+@functools.cache
+def _float_fields(cls) -> frozenset:
+    """Names of the fields of ``cls`` declared ``float``, ``float | None`` or
+    ``tuple[float, ...]``."""
+    names = set()
+    for name, hint in _hints(cls).items():
+        args = typing.get_args(hint)
+        if hint is float or (float in args and int not in args):
+            names.add(name)
+    return frozenset(names)
+
+
+def _as_float(value):
+    """An int (not a bool) as the float its field declares; tuples element by element."""
+    if isinstance(value, tuple):
+        return tuple(_as_float(v) for v in value)
+    if isinstance(value, int) and not isinstance(value, bool):
+        return float(value)
+    return value
+
+
 def to_plain(obj):
     """Nested dicts and lists of the dataclass tree ``obj`` (irregularities tagged with
-    their ``kind``), JSON-ready."""
+    their ``kind``), JSON-ready; an int given to a float field is written as a float,
+    so ``Scenario(speed_kmh=100)`` and ``Scenario(speed_kmh=100.0)`` write (and hash)
+    alike."""
     if is_dataclass(obj):
-        out = {f.name: to_plain(getattr(obj, f.name)) for f in fields(obj)}
+        floats = _float_fields(type(obj))
+        out = {}
+        for f in fields(obj):
+            value = getattr(obj, f.name)
+            out[f.name] = to_plain(_as_float(value) if f.name in floats else value)
         if isinstance(obj, _IRREGULARITY_TYPES):
             out = {"kind": _kind_of(obj), **out}
         return out

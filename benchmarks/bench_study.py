@@ -25,7 +25,10 @@ parallel efficiency
 
     efficiency = serial model time / (2 × wall of the 2-worker study)
 
-(serial model time = sum of the samples' model times on one process), and per
+(serial model time = sum of the samples' model times on one process; on a VM whose
+speed drifts between the two processes this swings by ± 10 %), the workers' busy
+share (their own model times / (2 × wall): what start-up and scheduling leave,
+free of that drift and of the two workers slowing each other down), and per
 worker: samples, its first sample's cost against the median, its start-up (first
 record stored − that sample's cost, counted from the start of the evaluation)
 its peak RSS (VmHWM, read while the workers are still alive; pages shared with the
@@ -269,10 +272,11 @@ def throughput(sizes) -> None:
         for workers in ("spawned", "forked"):
             p = runs[2, workers]
             eff = s["model_s"] / (2 * p["wall_s"])
+            busy = p["model_s"] / (2 * p["wall_s"])
             print(
                 f"        2 workers {workers:7s}: wall {p['wall_s']:6.2f} s "
                 f"(median {p['median_s']:.3f} s), process wall {p['process_s']:6.2f} s, "
-                f"efficiency {100 * eff:5.1f} %  [{p['ok']}/{n} ok]"
+                f"efficiency {100 * eff:5.1f} %, busy {100 * busy:5.1f} %  [{p['ok']}/{n} ok]"
             )
             for pid, w in p["workers"].items():
                 print(

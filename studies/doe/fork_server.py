@@ -24,7 +24,12 @@ reasons: a worker re-runs the parent's main *script* as ``__mp_main__`` (as with
 process would be forked from the same server. The ``vtts`` command opts in; a
 script opts in by calling :func:`start_fork_server` before :func:`run_study`.
 Windows has no fork: there, and wherever loky's start method was chosen
-already, nothing changes and the workers spawn as before.
+already, nothing changes and the workers spawn as before. The server preloads
+``vtts``: a study whose model does without it gains nothing (its workers wait for
+the server's ≈ 1.3 s); ``vtts study run --workers spawned`` then starts them as before.
+If the server cannot import the preload (``studies`` not importable from the
+default path: Python 3.11's server ignores the parent's ``sys.path``), it forks
+cold workers, which load the model themselves.
 """
 
 from __future__ import annotations
@@ -62,7 +67,8 @@ def start_fork_server() -> bool:
     """Make loky fork its workers from a warm server, and start that server now
     (it imports in the background; the call returns at once). True if loky's
     workers will be forked from it; False where forkserver is unavailable
-    (Windows) or loky's start method was already set to something else.
+    (Windows), the server cannot be started (``OSError``), or loky's start method
+    was already set to something else.
     Idempotent; a server that has died is started again. In a worker re-running
     the parent's main script as it starts (an unguarded call), it does nothing
     and returns False."""
@@ -74,8 +80,11 @@ def start_fork_server() -> bool:
         if get_start_method() not in (None, "forkserver"):
             return False  # somebody chose another method: theirs stands
         multiprocessing.set_forkserver_preload([PRELOAD])
-        with _server_environment():  # the server inherits os.environ as it starts
-            multiprocessing.forkserver.ensure_running()
+        try:
+            with _server_environment():  # the server inherits os.environ as it starts
+                multiprocessing.forkserver.ensure_running()
+        except OSError:  # no Unix socket or no process here: the workers spawn
+            return False
         set_start_method("forkserver", force=True)
     return True
 

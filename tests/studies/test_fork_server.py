@@ -132,3 +132,19 @@ def test_an_unguarded_script_is_told_how_to_fix_it(make_study, tmp_path):
     )
     assert "parent: fake: done: 0 ok, 2 failed" in done.stdout, done.stdout + done.stderr
     assert "put the script's top level under" in done.stderr
+
+
+def test_a_server_that_cannot_start_leaves_the_workers_spawned(monkeypatch):
+    import multiprocessing.forkserver
+
+    from joblib.externals.loky.backend.context import get_start_method
+
+    from studies.doe.fork_server import start_fork_server
+
+    def no_socket():
+        raise OSError("AF_UNIX not supported here")
+
+    before = get_start_method()
+    monkeypatch.setattr(multiprocessing.forkserver, "ensure_running", no_socket)
+    assert start_fork_server() is False
+    assert get_start_method() == before

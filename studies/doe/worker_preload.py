@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import sys
 
-__all__ = ["warm"]
+__all__ = ["warm", "failure"]
 
 
 def warm() -> str | None:
@@ -37,10 +37,10 @@ def warm() -> str | None:
     return None
 
 
-_failure = warm()
-if _failure is not None:
+failure = warm()
+if failure is not None:
     print(
-        f"vtts: warning: the study workers' fork server could not warm up ({_failure}); "
+        f"vtts: warning: the study workers' fork server could not warm up ({failure}); "
         "each worker loads the model itself",
         file=sys.stderr,
     )

@@ -59,7 +59,7 @@ def _forked_warm() -> bool:
     """True in a worker forked from a fork server that warmed up without error
     (:mod:`studies.doe.fork_server`): the kernels are loaded already."""
     preload = sys.modules.get(PRELOAD)
-    return preload is not None and preload._failure is None
+    return preload is not None and preload.failure is None
 
 
 class WorkerStart:

@@ -20,8 +20,8 @@ process and on two loky workers both ways they can start — spawned (each impor
 the model itself) and forked from the warm fork server (:mod:`studies.doe.fork_server`,
 started where ``vtts study run`` starts it: before the parent imports the study
 machinery) — each study in a fresh Python process. It prints the median sample
-cost, the study wall, the process wall (from before the imports to the end), the
-parallel efficiency
+cost, the study wall, the process wall (from before the study machinery's imports
+to the end), the parallel efficiency
 
     efficiency = serial model time / (2 × wall of the 2-worker study)
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from vtts.cli.workers import add_workers_option, start_local_workers
+from vtts.cli.workers import add_backend_options, start_local_workers
 
 __all__ = ["register"]
 
@@ -41,13 +41,7 @@ def register(subparsers) -> None:
     parser.add_argument(
         "--n-jobs", type=int, default=1, metavar="N", help="parallel workers (default 1)"
     )
-    parser.add_argument(
-        "--backend",
-        choices=("loky", "dask"),
-        default="loky",
-        help="joblib backend of the study runner (default loky)",
-    )
-    add_workers_option(parser)
+    add_backend_options(parser)
     parser.add_argument(
         "--out",
         default="results",

@@ -20,7 +20,7 @@ import warnings
 from pathlib import Path
 
 from vtts.cli.errors import USER_ERROR, print_error
-from vtts.cli.workers import add_workers_option, start_local_workers
+from vtts.cli.workers import add_backend_options, start_local_workers
 
 __all__ = ["register", "format_designs"]
 
@@ -76,8 +76,7 @@ def register(subparsers) -> None:
         help="print the stored redesign of a results directory; run nothing",
     )
     p.add_argument("--n-jobs", type=int, default=1, help="parallel full-model runs (default 1)")
-    p.add_argument("--backend", choices=("loky", "dask"), default="loky")
-    add_workers_option(p)
+    add_backend_options(p)
     p.add_argument("--scheduler", metavar="ADDRESS", help="dask scheduler (tcp://host:8786)")
     p.add_argument(
         "--margins",

@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from vtts.cli.errors import printable
-from vtts.cli.workers import add_workers_option, start_local_workers
+from vtts.cli.workers import add_backend_options, start_local_workers
 
 __all__ = ["register"]
 
@@ -49,13 +49,7 @@ def register(subparsers) -> None:
         metavar="N",
         help="parallel workers (-1 = all cores; default 1); with --scheduler the cluster decides",
     )
-    run.add_argument(
-        "--backend",
-        choices=("loky", "dask"),
-        default="loky",
-        help="joblib backend: loky (local processes, default) or dask (needs vtts[dask])",
-    )
-    add_workers_option(run)
+    add_backend_options(run)
     run.add_argument(
         "--scheduler",
         metavar="ADDRESS",

@@ -1,13 +1,21 @@
-"""The ``--workers`` option of the commands that run studies locally (``study run``,
-``calibrate``, ``design``): forked from a warm server, or spawned."""
+"""The ``--backend`` and ``--workers`` options of the commands that run studies
+(``study run``, ``calibrate``, ``design``): loky or dask, and how local workers
+start: forked from a warm server, or spawned."""
 
 from __future__ import annotations
 
-__all__ = ["add_workers_option", "start_local_workers"]
+__all__ = ["add_backend_options", "start_local_workers"]
 
 
-def add_workers_option(parser) -> None:
-    """Add ``--workers {forked,spawned}`` (default forked) to ``parser``."""
+def add_backend_options(parser) -> None:
+    """Add ``--backend {loky,dask}`` (default loky) and ``--workers {forked,spawned}``
+    (default forked) to ``parser``."""
+    parser.add_argument(
+        "--backend",
+        choices=("loky", "dask"),
+        default="loky",
+        help="joblib backend: loky (local processes, default) or dask (needs vtts[dask])",
+    )
     parser.add_argument(
         "--workers",
         choices=("forked", "spawned"),
